@@ -838,7 +838,11 @@ class FMPEC(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
             )
         estimator = clone(estimator)
         if self.consequent is not None:
-            estimator.set_params(consequent=self.consequent)
+            # The regulation of Step C re-identifies the rules with the memberships
+            # of Eqs. (9) and (15) as printed.
+            estimator.set_params(
+                consequent=self.consequent, interval="clip", softening=0.0
+            )
         return estimator.fit(X, y, groups=groups)
 
     def _check_free_ends(self, trajectory):

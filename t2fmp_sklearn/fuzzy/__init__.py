@@ -1,21 +1,29 @@
 """Interval type-2 Takagi-Sugeno fuzzy models: the T2FMP regressor and its maths."""
 
 from ._constraints import LinearConstraint, OutputBounds, SlopeBounds, SolverWarning
+from ._intervals import INTERVALS, interval_memberships
 from ._model import (
     Type2FuzzyModel,
     antecedent_norms,
     global_consequents,
-    interval_memberships,
     local_consequents,
+    membership_softening,
     membership_spread,
     output_spread,
     predict_model,
     type2_weights,
 )
-from ._regressor import Type2FuzzyRegressor, demonstration_alignment, refit_consequents
+from ._regressor import (
+    PAPER_PARAMETERS,
+    Type2FuzzyRegressor,
+    demonstration_alignment,
+    refit_consequents,
+)
 
 __all__ = [
+    "INTERVALS",
     "LinearConstraint",
+    "PAPER_PARAMETERS",
     "OutputBounds",
     "SlopeBounds",
     "SolverWarning",
@@ -26,6 +34,7 @@ __all__ = [
     "global_consequents",
     "interval_memberships",
     "local_consequents",
+    "membership_softening",
     "membership_spread",
     "output_spread",
     "predict_model",

@@ -26,6 +26,8 @@ from sklearn.utils import gen_batches
 
 from .._threads import single_blas_thread
 from ..cluster._fuzzy_math import block_memberships, norm_factors
+from ._derivatives import output_derivatives, weight_derivatives
+from ._intervals import INTERVALS, LOWER_FLOOR, undamped_bounds
 
 
 class Type2FuzzyModel(NamedTuple):
@@ -54,9 +56,15 @@ class Type2FuzzyModel(NamedTuple):
     pinned : ndarray of shape (n_rules,) of bool
         Rules that must be matched exactly where they are crisp (the via-point rules
         of trajectory modulation). Near a pinned rule the membership spreads of the
-        other rules are damped (see :func:`interval_memberships`).
+        other rules are damped (see :func:`~t2fmp_sklearn.fuzzy.interval_memberships`).
     fuzzifier : float
         ``m`` of Eqs. (5) and (15).
+    interval : {"proportional", "smooth-clip", "clip"}, default="proportional"
+        How the interval memberships are formed from ``μ`` and ``Δμ``
+        (:mod:`~t2fmp_sklearn.fuzzy._intervals`); ``"clip"`` is Eq. (9) as printed.
+    softening : ndarray of shape (n_rules,) or None, default=None
+        ``δ_l >= 0`` added to the squared input distance of Eq. (15),
+        ``D_l + δ_l``; None (or zeros) is Eq. (15) as printed.
     """
 
     centers: np.ndarray
@@ -68,6 +76,8 @@ class Type2FuzzyModel(NamedTuple):
     upper_coef: np.ndarray
     pinned: np.ndarray
     fuzzifier: float
+    interval: str = INTERVALS[0]
+    softening: np.ndarray | None = None
 
     @property
     def n_rules(self):
@@ -107,6 +117,37 @@ def antecedent_norms(covariances, norm_matrices, n_inputs, antecedent="marginal"
     return np.einsum(
         "lij,lj,lkj->lik", eigenvectors, gain[:, None] / eigenvalues, eigenvectors
     )
+
+
+def membership_softening(model, softening):
+    """Softening ``δ_l`` of the input distances of Eq. (15) for given antecedents.
+
+    ``δ_l = κ tr(Â_l F_ss,l) / I``: ``κ`` times the mean squared input distance, per
+    input, of the cluster's own data from its centre (``F_ss,l`` the input block of
+    the fuzzy covariance, Eq. (7)). The memberships then measure how far an input is
+    from the cluster's data rather than from its centre alone: they are no longer
+    flat (equal to one) at every centre, so the blend of Eq. (18) does not follow
+    each local line up to its centre and turn sharply in between, and two centres
+    close in input no longer switch over a short interval.
+
+    Parameters
+    ----------
+    model : Type2FuzzyModel
+        Antecedents (centres, covariances, input norms).
+    softening : float
+        ``κ >= 0``; 0 gives Eq. (15) as printed.
+
+    Returns
+    -------
+    delta : ndarray of shape (n_rules,) or None
+        None for ``κ = 0``.
+    """
+    if softening == 0.0:
+        return None
+    n_inputs = model.input_norms.shape[1]
+    inputs = model.covariances[:, :n_inputs, :n_inputs]
+    spread = np.einsum("lij,lji->l", model.input_norms, inputs) / n_inputs
+    return softening * np.maximum(spread, 0.0)
 
 
 def membership_spread(memberships, alignment):
@@ -158,38 +199,6 @@ def output_spread(memberships, covariances):
     return memberships @ np.sqrt(np.maximum(covariances[:, -1, -1], 0.0))
 
 
-def interval_memberships(memberships, spread, damping=None):
-    """Interval memberships ``[max(0, μ - Δμ), min(1, μ + Δμ)]``, Eqs. (9) and (16).
-
-    Parameters
-    ----------
-    memberships : ndarray of shape (n_rules, n_samples)
-        Type-1 memberships, rule-major.
-    spread : ndarray of shape (n_rules,)
-        ``Δμ_l``.
-    damping : ndarray of shape (n_samples,) or (n_rules, n_samples), default=None
-        A factor in [0, 1] multiplying the spreads at each sample (1 = Eq. (16)
-        unchanged). A modulated model passes ``1 - Σ_{pinned} μ_l``: the spreads
-        vanish where a pinned rule is crisp, so that the output there is exactly the
-        pinned rule's, and grow back continuously with the membership.
-
-    Returns
-    -------
-    lower, upper : ndarray of shape (n_rules, n_samples)
-    """
-    width = spread[:, None] if damping is None else spread[:, None] * damping
-    lower = memberships - width
-    np.maximum(lower, 0.0, out=lower)
-    upper = memberships + width
-    np.minimum(upper, 1.0, out=upper)
-    return lower, upper
-
-
-#: Floor of the lower memberships relative to the type-1 ones (see
-#: :meth:`ModelStack.intervals`).
-LOWER_FLOOR = 1e-12
-
-
 class ModelStack:
     """The models of several outputs packed for one vectorised reproduction pass.
 
@@ -218,8 +227,8 @@ class ModelStack:
         p = n_inputs + 1
         # Every per-rule field side by side in one table per model, padded to
         # n_rules rows: a handful of array operations whatever the number of models.
-        # Columns: real, centre (I), norm (I·I), Δμ, a̲ (p), ā (p), f, pinned.
-        width = 1 + n_inputs + n_inputs**2 + 1 + 2 * p + 2
+        # Columns: real, centre (I), norm (I·I), Δμ, a̲ (p), ā (p), f, pinned, δ.
+        width = 1 + n_inputs + n_inputs**2 + 1 + 2 * p + 3
         table = np.zeros(self.shape + (width,))
         table[:, :, 1 + n_inputs : 1 + n_inputs + n_inputs**2] = np.eye(
             n_inputs
@@ -235,10 +244,11 @@ class ModelStack:
                     m.upper_coef,
                     m.covariances[:, -1, -1],
                     m.pinned,
+                    np.zeros(m.n_rules) if m.softening is None else m.softening,
                 ]
             )
-        columns = np.cumsum([0, 1, n_inputs, n_inputs**2, 1, p, p, 1, 1])
-        real, centers, norms, spread, lower, upper, variance, pinned = (
+        columns = np.cumsum([0, 1, n_inputs, n_inputs**2, 1, p, p, 1, 1, 1])
+        real, centers, norms, spread, lower, upper, variance, pinned, soft = (
             table[:, :, a:b] for a, b in zip(columns[:-1], columns[1:], strict=True)
         )
         real = real[:, :, 0] > 0.0
@@ -247,6 +257,15 @@ class ModelStack:
         offsets = np.einsum("rlij,rlj->rli", transposed, centers)
         transposed = np.where(real[:, :, None, None], transposed, 0.0)
         offsets[~real] = np.inf  # 0 · x - inf: padding rules are infinitely far
+        self.real = real
+        self.softening = np.where(real, soft[:, :, 0], 0.0)[:, :, None]
+        self.any_softening = bool(np.any(self.softening > 0.0))
+        self.factors_t = transposed
+        self.input_norms = np.where(
+            real[:, :, None, None],
+            norms.reshape(self.shape + (n_inputs, n_inputs)),
+            0.0,
+        )
         self.projection = transposed.reshape(-1, n_inputs)
         self.offsets = offsets.reshape(-1, 1)
         self.spread = spread
@@ -265,6 +284,20 @@ class ModelStack:
             if np.all(exponents == exponents[0])
             else exponents[:, None, None]
         )
+        kinds = np.array([m.interval for m in self.models])
+        unknown = set(kinds.tolist()) - set(INTERVALS)
+        if unknown:
+            raise ValueError(
+                f"Unknown interval construction(s) {sorted(unknown)}; expected one "
+                f"of {list(INTERVALS)}."
+            )
+        self._kind_groups = tuple(
+            (kind, np.flatnonzero(kinds == kind)) for kind in dict.fromkeys(kinds)
+        )
+
+    def kind_groups(self):
+        """``(interval construction, indices of its models)`` pairs."""
+        return self._kind_groups
 
     def is_for(self, models):
         """Whether this stack was built from exactly these model objects."""
@@ -284,16 +317,18 @@ class ModelStack:
         whitened *= whitened
         distances = whitened.reshape(*self.shape, self.n_inputs, -1)
         distances = distances[:, :, 0] if self.n_inputs == 1 else distances.sum(axis=2)
+        if self.any_softening:
+            distances += self.softening
         return block_memberships(distances, self.exponent)
 
     def intervals(self, X):
         """Memberships, interval memberships and their sums (Eqs. (15), (16), (18)).
 
-        With the spread damping near pinned rules (:func:`interval_memberships`).
-        Where every lower membership of a model is zero (all ``μ_l <= Δμ_l``), the
-        lower term of Eq. (18) would be 0/0; the lower memberships are floored at
-        ``LOWER_FLOOR · μ`` (1e-12 of the type-1 memberships), so that the lower
-        term tends continuously to the type-1 blend there.
+        Each model's interval construction, with the damping near pinned rules
+        (:func:`~t2fmp_sklearn.fuzzy.interval_memberships`). Where every lower
+        membership of a model is zero, the lower term of Eq. (18) would be 0/0; the
+        lower memberships carry a floor ``LOWER_FLOOR · μ`` (1e-12 of the type-1
+        memberships), so that the lower term tends to the type-1 blend there.
 
         Returns
         -------
@@ -304,18 +339,85 @@ class ModelStack:
             Their sums over the rules of each model.
         """
         memberships = self.memberships(X)
-        width = self.signed_spread
+        damping = 1.0
         if self.any_pinned:
             pinned = np.sum(memberships * self.pinned, axis=1, keepdims=True)
-            width = width * np.clip(1.0 - pinned, 0.0, 1.0)
-        # max(0, μ - Δμ) and min(1, μ + Δμ) at once: μ - Δμ <= 1 and μ + Δμ >= 0.
-        bounds = memberships + width
-        np.clip(bounds, 0.0, 1.0, out=bounds)
-        # A floor of LOWER_FLOOR · μ under the lower memberships keeps the lower
-        # term of Eq. (18) defined where every μ_l <= Δμ_l (it tends to the type-1
-        # blend there) and continuous across that region's border.
-        np.maximum(bounds[0], LOWER_FLOOR * memberships, out=bounds[0])
+            damping = np.clip(1.0 - pinned, 0.0, 1.0)
+        if len(self._kind_groups) == 1:
+            bounds = self._bounds(
+                self._kind_groups[0][0],
+                memberships,
+                damping,
+                self.spread,
+                self.signed_spread,
+            )
+        else:
+            bounds = np.empty((2,) + memberships.shape)
+            for kind, models in self._kind_groups:
+                bounds[:, models] = self._bounds(
+                    kind,
+                    memberships[models],
+                    damping if np.ndim(damping) == 0 else damping[models],
+                    self.spread[models],
+                    self.signed_spread[:, models],
+                )
         return memberships, bounds, bounds.sum(axis=2, keepdims=True)
+
+    @staticmethod
+    def _bounds(kind, memberships, damping, spread, signed_spread):
+        """Lower and upper memberships of one construction, shape (2, ...)."""
+        if kind == "clip":
+            # max(0, μ - cΔμ) and min(1, μ + cΔμ) at once: μ - cΔμ <= 1, μ + cΔμ >= 0.
+            bounds = memberships + signed_spread * damping
+            np.clip(bounds, 0.0, 1.0, out=bounds)
+            # A floor of LOWER_FLOOR · μ keeps the lower term of Eq. (18) defined
+            # where every μ_l <= Δμ_l and continuous across that region's border.
+            np.maximum(bounds[0], LOWER_FLOOR * memberships, out=bounds[0])
+            return bounds
+        bounds = undamped_bounds(memberships, spread, kind)
+        if np.ndim(damping):  # (1 - c) μ + c b_0, exact where c = 1
+            bounds *= damping
+            bounds += (1.0 - damping) * memberships
+        bounds[0] += LOWER_FLOOR * memberships
+        return bounds
+
+    def weight_derivatives(self, X, order=2):
+        """Normalised interval weights of Eq. (18) and their input derivatives.
+
+        See :func:`~t2fmp_sklearn.fuzzy._derivatives.weight_derivatives`.
+        """
+        return weight_derivatives(self, X, order)
+
+    def predict_derivatives(self, X, order=2):
+        """Outputs of all models and their derivatives in the inputs, analytic.
+
+        Parameters
+        ----------
+        X : ndarray of shape (n_samples, n_inputs)
+        order : {0, 1, 2}, default=2
+
+        Returns
+        -------
+        derivatives : list of ndarray
+            ``Y`` of shape (n_samples, n_models), then ``dY`` of shape (n_samples,
+            n_models, n_inputs) and ``d2Y`` of shape (n_samples, n_models, n_inputs,
+            n_inputs), up to ``order``.
+        """
+        n_samples = X.shape[0]
+        rows = max(
+            64,
+            self.block_elements
+            // (
+                int(np.prod(self.shape))
+                * (1 + self.n_inputs * (order > 0) + self.n_inputs**2 * (order > 1))
+            ),
+        )
+        if n_samples <= rows:
+            return output_derivatives(self, X, order)
+        blocks = [
+            output_derivatives(self, X[b], order) for b in gen_batches(n_samples, rows)
+        ]
+        return [np.concatenate([blk[i] for blk in blocks]) for i in range(order + 1)]
 
     def predict(self, X, return_std=False):
         """Outputs of all models, Eqs. (15)-(18), and the band of Eq. (19).
@@ -471,8 +573,54 @@ def global_design(regressors, lower_weights, upper_weights):
     return lower.reshape(-1, n_samples), upper.reshape(-1, n_samples)
 
 
+def curvature_design(model, grid, mean, scale):
+    """Design matrices of the output's Hessian in standardised inputs.
+
+    With the antecedents fixed, the Hessian of Eq. (18) in ``z = (s - mean) /
+    scale`` is linear in the coefficients (standardised, as in
+    :func:`global_design`): ``∇²_z ξ = H_lo a̲ + H_up ā`` with, per rule ``l`` and
+    bound ``b``, ``½ (∇²ω_bl f + ∇ω_bl a_zᵀ + a_z ∇ω_blᵀ)`` written on
+    ``a = [a_0, a_z]`` (:mod:`~t2fmp_sklearn.fuzzy._derivatives`).
+
+    Parameters
+    ----------
+    model : Type2FuzzyModel
+        Antecedents (the coefficients are not used).
+    grid : ndarray of shape (n_grid, n_inputs)
+        Inputs, in data units, where the curvature is measured.
+    mean, scale : ndarray of shape (n_inputs,)
+        The standardisation ``z = (s - mean) / scale``.
+
+    Returns
+    -------
+    lower_design, upper_design : ndarray of shape (n_grid * n_inputs**2, n_rules * p)
+        Rows ordered (grid point, i, k); columns (rule, coefficient).
+    """
+    n_grid, n_inputs = grid.shape
+    stack = ModelStack([model])
+    w, gw, Hw = (a[:, 0] for a in stack.weight_derivatives(grid, order=2))
+    gw = gw * scale[None, None, :, None]  # d/dz = scale · d/ds
+    Hw = Hw * (scale[:, None] * scale[None, :])[None, None, :, :, None]
+    z = (grid - mean) / scale
+    n_rules = w.shape[1]
+    p = n_inputs + 1
+    design = np.zeros((2, n_grid, n_inputs, n_inputs, n_rules, p))
+    design[..., 0] = Hw.transpose(0, 4, 2, 3, 1)
+    design[..., 1:] = (
+        Hw.transpose(0, 4, 2, 3, 1)[..., None] * z[None, :, None, None, None, :]
+    )
+    eye = np.eye(n_inputs)
+    # ∇ω_i a_k + ∇ω_k a_i: the gradient joins the slope columns of both indices.
+    grad = gw.transpose(0, 3, 2, 1)  # (2, n_grid, I, L)
+    design[..., 1:] += grad[:, :, :, None, :, None] * eye[None, None, None, :, None, :]
+    design[..., 1:] += grad[:, :, None, :, :, None] * eye[None, None, :, None, None, :]
+    design *= 0.5
+    design = design.reshape(2, n_grid * n_inputs**2, n_rules * p)
+    return design[0], design[1]
+
+
 def global_consequents(
-    lower_design_t, upper_design_t, targets, offset, sample_weight=None
+    lower_design_t, upper_design_t, targets, offset, sample_weight=None, penalty=None
 ):
     """Centre coefficients by least squares on the type-reduced output.
 
@@ -490,6 +638,9 @@ def global_consequents(
     offset : ndarray of shape (n_rules * p,)
         ``δ`` flattened.
     sample_weight : ndarray of shape (n_samples,), default=None
+    penalty : tuple of (ndarray, ndarray), default=None
+        ``(G_p, r_p)`` of a quadratic penalty ``½ aᵀ G_p a - aᵀ r_p`` added to the
+        objective (the curvature penalty of :func:`curvature_penalty`).
 
     Returns
     -------
@@ -505,7 +656,34 @@ def global_consequents(
     weighted_t = design_t if sample_weight is None else design_t * sample_weight
     gram = weighted_t @ design_t.T
     rhs = weighted_t @ residual_target
+    if penalty is not None:
+        gram = gram + penalty[0]
+        rhs = rhs + penalty[1]
     return _solve_spd(gram, rhs), gram, rhs
+
+
+def curvature_penalty(lower_design, upper_design, offset, weight):
+    """``(G_p, r_p)`` of ``weight ‖H a + (H_up - H_lo) δ‖²``, ``H = H_lo + H_up``.
+
+    The squared Hessian of the type-reduced output (:func:`curvature_design`) with
+    the lower and upper coefficients ``a ∓ δ``, as a quadratic in the centres ``a``.
+
+    Parameters
+    ----------
+    lower_design, upper_design : ndarray of shape (n_rows, n_rules * p)
+    offset : ndarray of shape (n_rules * p,)
+        ``δ`` flattened.
+    weight : float
+        Non-negative.
+
+    Returns
+    -------
+    gram : ndarray of shape (n_rules * p, n_rules * p)
+    rhs : ndarray of shape (n_rules * p,)
+    """
+    design = lower_design + upper_design
+    fixed = (upper_design - lower_design) @ offset
+    return weight * (design.T @ design), -weight * (design.T @ fixed)
 
 
 def cholesky_objective(gram, rhs):

@@ -41,6 +41,7 @@ from ..cluster._gk import (
     standardization,
 )
 from ._constraints import reduce_rows, solve_constrained_lsq
+from ._intervals import INTERVALS
 from ._model import (
     ModelStack,
     Type2FuzzyModel,
@@ -49,10 +50,26 @@ from ._model import (
     global_consequents,
     global_design,
     local_consequents,
+    membership_softening,
     membership_spread,
     output_spread,
     type2_weights,
 )
+
+#: The identification printed in [1]: ``Type2FuzzyRegressor(**PAPER_PARAMETERS)``.
+PAPER_PARAMETERS = {
+    "antecedent": "paper",
+    "interval": "clip",
+    "softening": 0.0,
+    "consequent": "local",
+}
+
+
+def check_order(order):
+    """Validate a derivative order: 0, 1 or 2."""
+    if isinstance(order, bool) or order not in (0, 1, 2):
+        raise ValueError(f"order must be 0, 1 or 2, got {order!r}.")
+    return int(order)
 
 
 def demonstration_alignment(X, groups):
@@ -227,6 +244,11 @@ def _fit_output(X, target, alignment, sample_weight, constraints, params, seed):
         upper_coef=np.zeros((n_rules, p)),
         pinned=np.zeros(n_rules, dtype=bool),
         fuzzifier=params["fuzzifier"],
+        interval=params["interval"],
+        softening=None,
+    )
+    antecedents = antecedents._replace(
+        softening=membership_softening(antecedents, params["softening"])
     )
     model = _fit_consequents(
         antecedents, X, target, memberships, sample_weight, constraints, params
@@ -517,6 +539,23 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         The input-space norm ``Â_l`` of Eq. (15). ``"paper"``: ``A_l`` without its
         last row and column, as printed. ``"marginal"``: the G-K norm of each
         cluster's input marginal (see :func:`~t2fmp_sklearn.fuzzy.antecedent_norms`).
+    interval : {"proportional", "smooth-clip", "clip"}, default="proportional"
+        How the interval memberships of Eqs. (9) and (16) bracket ``μ`` with the
+        spread ``Δμ`` (:func:`~t2fmp_sklearn.fuzzy.interval_memberships`).
+        ``"proportional"``: ``[(1 - Δμ) μ, μ + Δμ (1 - μ)]``, no clip, as smooth as
+        the memberships; ``"smooth-clip"``: Eq. (9) with a C² smooth clip;
+        ``"clip"``: Eq. (9) as printed, continuous but with a kink wherever a
+        membership crosses ``Δμ`` or ``1 - Δμ`` (a velocity jump of the
+        trajectory).
+    softening : float, default=3.0
+        ``κ >= 0``: the squared input distance of Eq. (15) becomes ``D_l + δ_l``
+        with ``δ_l = κ tr(Â_l F_ss,l) / I``, ``κ`` times the mean squared distance
+        of the cluster's own inputs from its centre
+        (:func:`~t2fmp_sklearn.fuzzy.membership_softening`). ``0.0``: Eq. (15) as
+        printed, whose memberships equal one at every centre so that the
+        reproduction follows each local line up to its centre and turns sharply
+        between centres (RMS acceleration up to 3x GMR's on the letters, see the
+        user guide).
     consequent : {"global", "local"}, default="global"
         ``"local"``: Eq. (12), each rule's weighted least squares (the paper).
         ``"global"``: the centre coefficients minimise the squared error of the
@@ -575,12 +614,20 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
 
     Notes
     -----
-    The configuration printed in [1] is ``antecedent="paper", consequent="local"``
-    (with the default ``membership_spread="auto"`` and ``output_spread=True``). The
+    The configuration printed in [1] is :data:`PAPER_PARAMETERS`:
+    ``antecedent="paper", interval="clip", softening=0.0, consequent="local"`` (with
+    the default ``membership_spread="auto"`` and ``output_spread=True``). The
     defaults differ where measurement showed the paper's choices to cost accuracy
-    (``benchmarks/results``): the input-block norm of Eq. (15) makes clusters on steep
-    segments narrow, and per-rule least squares with heavy-tailed fuzzy memberships
-    over-smooth the trajectory.
+    or smoothness (``benchmarks/results``): the input-block norm of Eq. (15) makes
+    clusters on steep segments narrow, per-rule least squares with heavy-tailed
+    fuzzy memberships over-smooth the trajectory, the clips of Eq. (9) make its
+    velocity jump, and unsoftened memberships make it polygon-like.
+
+    The reproduction is C∞ in the input for the default ``interval`` and a
+    fuzzifier ``m <= 2``: the memberships of Eq. (15) contain ``D^(1/(m-1))``,
+    twice differentiable at ``D = 0`` only for ``m <= 2`` (with ``softening > 0``
+    no learned rule reaches ``D = 0``, but a via-point rule does).
+    :meth:`predict_derivatives` gives the velocity and acceleration analytically.
 
     References
     ----------
@@ -610,7 +657,9 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         ],
         "output_spread": ["boolean"],
         "antecedent": [StrOptions({"marginal", "paper"})],
+        "interval": [StrOptions(set(INTERVALS))],
         "consequent": [StrOptions({"global", "local"})],
+        "softening": [Interval(Real, 0.0, None, closed="left")],
         "constraints": [list, tuple, None],
         "solver_options": [dict, None],
     }
@@ -623,6 +672,8 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         membership_spread="auto",
         output_spread=True,
         antecedent="marginal",
+        interval="proportional",
+        softening=3.0,
         consequent="global",
         constraints=None,
         solver_options=None,
@@ -640,6 +691,8 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         self.membership_spread = membership_spread
         self.output_spread = output_spread
         self.antecedent = antecedent
+        self.interval = interval
+        self.softening = softening
         self.consequent = consequent
         self.constraints = constraints
         self.solver_options = solver_options
@@ -762,6 +815,8 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
             "membership_spread",
             "output_spread",
             "antecedent",
+            "interval",
+            "softening",
             "consequent",
             "solver_options",
             "max_iter",
@@ -793,13 +848,40 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         """
         check_is_fitted(self)
         X = validate_data(self, X, dtype=np.float64, reset=False)
-        stack = self._stack
-        if not stack.is_for(self.models_):  # models_ replaced since fit
-            stack = ModelStack(self.models_)
-        result = stack.predict(X, return_std)
+        result = self._current_stack().predict(X, return_std)
         if self._single_output:
             return (result[0][:, 0], result[1][:, 0]) if return_std else result[:, 0]
         return result
+
+    def predict_derivatives(self, X, order=2):
+        """The reproduction and its derivatives in the inputs, analytically.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Query inputs.
+        order : {0, 1, 2}, default=2
+            Highest derivative order.
+
+        Returns
+        -------
+        derivatives : list of ndarray
+            ``[Y, dY, d2Y]`` up to ``order``: ``Y`` of shape (n_samples, n_outputs),
+            ``dY[n, r, i] = ∂ξ_r/∂s_i`` of shape (n_samples, n_outputs, n_features)
+            and ``d2Y[n, r, i, j] = ∂²ξ_r/∂s_i∂s_j`` of shape (n_samples, n_outputs,
+            n_features, n_features) (velocity and acceleration references for a
+            time input). Always 2-D in the outputs, also when ``y`` was 1-D.
+        """
+        check_is_fitted(self)
+        X = validate_data(self, X, dtype=np.float64, reset=False)
+        return self._current_stack().predict_derivatives(X, check_order(order))
+
+    def _current_stack(self):
+        """The packed models (rebuilt if ``models_`` was replaced since fit)."""
+        stack = self._stack
+        if not stack.is_for(self.models_):
+            stack = ModelStack(self.models_)
+        return stack
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()

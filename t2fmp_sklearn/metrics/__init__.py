@@ -1,6 +1,14 @@
-"""Trajectory metrics of the T2FMP paper (Et, St, Em) and scikit-learn scorers."""
+"""Trajectory metrics: the paper's Et, St, Em, smoothness as executed, scorers."""
 
 from ._scorers import get_scorer, smoothness_scorer, trajectory_error_scorer
+from ._smoothness import (
+    finite_derivatives,
+    largest_acceleration_step,
+    largest_velocity_step,
+    refinement_test,
+    rms_acceleration,
+    rms_jerk,
+)
 from ._trajectory import (
     demonstration_mean,
     demonstration_median,
@@ -12,8 +20,14 @@ from ._trajectory import (
 __all__ = [
     "demonstration_mean",
     "demonstration_median",
+    "finite_derivatives",
     "get_scorer",
+    "largest_acceleration_step",
+    "largest_velocity_step",
     "modulation_error",
+    "refinement_test",
+    "rms_acceleration",
+    "rms_jerk",
     "smoothness",
     "smoothness_scorer",
     "trajectory_error",

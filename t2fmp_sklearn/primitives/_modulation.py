@@ -258,6 +258,11 @@ def insert_via_rules(model, via_inputs, via_values, nearest, replace, remove=Non
         upper_coef=np.concatenate([model.upper_coef[keep], placeholder]),
         pinned=np.concatenate([model.pinned[keep], np.ones(n_via, dtype=bool)]),
         fuzzifier=model.fuzzifier,
+        interval=model.interval,
+        # A via rule is crisp at its input (no softening), so that it is met there.
+        softening=None
+        if model.softening is None
+        else np.concatenate([model.softening[keep], np.zeros(n_via)]),
     )
     return modulated, keep
 
@@ -456,8 +461,9 @@ def _divergence_objective(design, target, penalty, anchor):
     return gram, design.T @ target + penalty @ anchor
 
 
-def _via_objective(original, modulated, via_inputs, via_values, nearest, how,
-                   reference):
+def _via_objective(
+    original, modulated, via_inputs, via_values, nearest, how, reference
+):
     """The quadratic objective ``(G, b)`` of Eq. (22) in the free variables.
 
     Parameters
@@ -508,9 +514,9 @@ def _via_objective(original, modulated, via_inputs, via_values, nearest, how,
     n_kept = modulated.n_rules - n_via
     kept = slice(0, n_kept * p)
     via = (lower_design + upper_design)[:, n_kept * p :]
-    target = reference.outputs - via @ _particular_solution(
-        via_inputs, via_values
-    ).ravel()
+    target = (
+        reference.outputs - via @ _particular_solution(via_inputs, via_values).ravel()
+    )
     via = _null_space_design(via, via_inputs)
     # The slopes of a via rule are anchored to the tangent: a via-point outside the
     # reference inputs (or crowded by others) has little weight there, and the

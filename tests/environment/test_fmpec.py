@@ -80,7 +80,9 @@ def _letter(dim):
 
 def _letter_obstacle(X, y, groups, shape, size):
     """A small cloud on the far part of the letter's local-mode reproduction."""
-    t2fmp = Type2FuzzyRegressor(8, consequent="local", random_state=0)
+    t2fmp = Type2FuzzyRegressor(
+        8, consequent="local", interval="clip", softening=0.0, random_state=0
+    )
     trajectory = t2fmp.fit(X, y, groups=groups).predict(X[groups == 0])
     far = trajectory[np.argmax(np.linalg.norm(trajectory - trajectory[0], axis=1))]
     return _cloud(shape, size, centre=far, n_points=800)

@@ -13,7 +13,9 @@ from t2fmp_sklearn.fuzzy import (
 )
 
 
-def _random_model(rng, n_rules=4, n_inputs=1, spread=0.1):
+def _random_model(
+    rng, n_rules=4, n_inputs=1, spread=0.1, interval="clip", softening=None
+):
     d = n_inputs + 1
     B = rng.normal(size=(n_rules, d, d))
     cov = B @ B.transpose(0, 2, 1) + 0.2 * np.eye(d)
@@ -29,25 +31,54 @@ def _random_model(rng, n_rules=4, n_inputs=1, spread=0.1):
         upper_coef=lower + np.abs(rng.normal(size=(n_rules, d))),
         pinned=np.zeros(n_rules, dtype=bool),
         fuzzifier=2.0,
+        interval=interval,
+        softening=softening,
     )
+
+
+def _smooth_max(x, eps):
+    """The C² smooth max(0, x) of "smooth-clip", one value at a time."""
+    if eps == 0 or x >= eps:
+        return max(x, 0.0)
+    if x <= -eps:
+        return 0.0
+    t = (x / eps + 1) / 2
+    return eps * (2 * t**3 - t**4)
+
+
+def _naive_bounds(mu, spread, interval):
+    """Eqs. (9)/(16) of each construction, one membership at a time."""
+    lo, up = np.empty_like(mu), np.empty_like(mu)
+    for l, (m, d) in enumerate(zip(mu, spread, strict=True)):
+        if interval == "clip":
+            lo[l], up[l] = max(0.0, m - d), min(1.0, m + d)
+        elif interval == "proportional":
+            lo[l], up[l] = (1 - d) * m + 1e-12 * m, m + d * (1 - m)
+        else:
+            lo[l] = _smooth_max(m - d, d / 2) + 1e-12 * m
+            up[l] = 1 - _smooth_max(1 - m - d, d / 2)
+    if interval == "clip":
+        lo = np.maximum(lo, 1e-12 * mu)  # the documented floor of the lower term
+    return lo, up
 
 
 def _naive_predict(model, X):
     """Eqs. (15)-(19), one sample at a time."""
     n_inputs = X.shape[1]
     m = model.fuzzifier
+    soft = np.zeros(model.n_rules) if model.softening is None else model.softening
     out, std = [], []
     for s in X:
         D = np.array(
             [
-                (s - c[:n_inputs]) @ A @ (s - c[:n_inputs])
-                for c, A in zip(model.centers, model.input_norms, strict=True)
+                (s - c[:n_inputs]) @ A @ (s - c[:n_inputs]) + delta
+                for c, A, delta in zip(
+                    model.centers, model.input_norms, soft, strict=True
+                )
             ]
         )
         mu = np.array([1 / np.sum((D[l] / D) ** (1 / (m - 1))) for l in range(len(D))])
-        lo = np.maximum(0, mu - model.membership_spread)
-        up = np.minimum(1, mu + model.membership_spread)
-        lo = np.maximum(lo, 1e-12 * mu)  # the documented floor of the lower term
+        lo, up = _naive_bounds(mu, model.membership_spread, model.interval)
         x = np.r_[1.0, s]
         lo_out = model.lower_coef @ x
         up_out = model.upper_coef @ x
@@ -56,11 +87,18 @@ def _naive_predict(model, X):
     return np.array(out), np.array(std)
 
 
+@pytest.mark.parametrize("interval", ["clip", "proportional", "smooth-clip"])
 @pytest.mark.parametrize("n_inputs", [1, 2, 4])
 @pytest.mark.parametrize("spread", [0.0, 0.05, 0.6])
-def test_predict_matches_eqs_15_to_19(n_inputs, spread):
+def test_predict_matches_eqs_15_to_19(n_inputs, spread, interval):
     rng = np.random.default_rng(n_inputs)
-    model = _random_model(rng, n_inputs=n_inputs, spread=spread)
+    model = _random_model(
+        rng,
+        n_inputs=n_inputs,
+        spread=spread,
+        interval=interval,
+        softening=rng.uniform(0.0, 0.5, 4),
+    )
     X = rng.normal(size=(30, n_inputs))
     y, std = predict_model(model, X, return_std=True)
     expected_y, expected_std = _naive_predict(model, X)
@@ -121,7 +159,7 @@ def test_wide_spreads_fall_back_to_the_type1_blend():
     """Where every lower membership vanishes, Eq. (18)'s lower term is 0/0: it takes
     the type-1 blend of the lower local outputs, and the output stays finite."""
     rng = np.random.default_rng(5)
-    model = _random_model(rng, n_rules=4)
+    model = _random_model(rng, n_rules=4, interval="clip")
     model = model._replace(membership_spread=np.full(4, 0.5))  # lower sums reach 0
     X = np.linspace(-3, 3, 2001)[:, None]
     y = predict_model(model, X)

@@ -36,6 +36,7 @@ def test_type1_reduction_is_an_ordinary_ts_model(letter):
         output_spread=False,
         consequent="local",
         antecedent="paper",
+        softening=0.0,
         random_state=0,
     ).fit(X, y, groups=groups)
     T = _t()
