@@ -36,6 +36,8 @@ from sklearn.utils import check_random_state
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted, validate_data
 
+from ..fuzzy._regressor import check_order
+
 # Lower bound of the log-densities: a finite stand-in for log(0), so that inputs
 # whose squared Mahalanobis distance overflows still get finite responsibilities.
 _LOG_DENSITY_FLOOR = -np.finfo(np.float64).max
@@ -224,6 +226,88 @@ def gmr_predict(X, conditional, *, return_cov=False, return_var=False):
     return mean, var
 
 
+def gmr_derivatives(X, conditional, order=2):
+    """Conditional mean of the mixture and its input derivatives, analytically.
+
+    With ``ℓ_k(s) = log π_k + log N(s; μ_k, Σ_k^ss)`` (``∇ℓ_k = -P_k (s - μ_k)``,
+    ``∇²ℓ_k = -P_k``, ``P_k`` the input precision), ``h = softmax(ℓ)`` and the
+    linear component means ``m_k(s)`` (``∇m_k = R_k``, the regression matrix):
+    ``∇h_k = h_k (∇ℓ_k - ḡ)``, ``ḡ = Σ_j h_j ∇ℓ_j``, and
+    ``∇²h_k = ∇h_k (∇ℓ_k - ḡ)ᵀ + h_k (∇²ℓ_k - ∇ḡ)``,
+    ``∇ḡ = Σ_j ∇h_j ∇ℓ_jᵀ + h_j ∇²ℓ_j``; then ``∇m = Σ_k m_k ∇h_kᵀ + h_k R_k`` and
+    ``∇²m = Σ_k m_k ∇²h_k + R_k ∇h_k ⊗ + (∇h_k ⊗ R_k)``.
+
+    Parameters
+    ----------
+    X : ndarray of shape (n_samples, n_features)
+    conditional : ConditionalGaussians
+    order : {0, 1, 2}, default=2
+
+    Returns
+    -------
+    derivatives : list of ndarray
+        ``mean`` (n_samples, n_outputs), then ``d_mean`` (n_samples, n_outputs,
+        n_features) and ``d2_mean`` (n_samples, n_outputs, n_features, n_features)
+        up to ``order``.
+    """
+    resp = gmr_responsibilities(X, conditional)
+    component_means = gmr_component_means(X, conditional)
+    result = [np.einsum("nk,nko->no", resp, component_means)]
+    if order == 0:
+        return result
+    whitening = conditional.input_whitening
+    precision = np.swapaxes(whitening, 1, 2) @ whitening  # (k, i, j)
+    diff = X[:, np.newaxis, :] - conditional.input_means
+    grad_log = -np.einsum("kij,nkj->nki", precision, diff)  # ∇ℓ_k
+    centred = grad_log - np.einsum("nk,nki->ni", resp, grad_log)[:, None, :]
+    grad_resp = resp[:, :, None] * centred  # (n, k, i)
+    regression = conditional.regression  # (k, o, i)
+    result.append(
+        np.einsum("nko,nki->noi", component_means, grad_resp)
+        + np.einsum("nk,koi->noi", resp, regression)
+    )
+    if order == 1:
+        return result
+    # ∇ḡ = Σ_j ∇h_j ∇ℓ_jᵀ + h_j ∇²ℓ_j, the first sum in its centred form
+    # Σ_j h_j (∇ℓ_j - ḡ)(∇ℓ_j - ḡ)ᵀ: symmetric, no cancellation far from the means.
+    grad_mean_log = np.einsum("nki,nkj->nij", grad_resp, centred) - np.einsum(
+        "nk,kij->nij", resp, precision
+    )
+    hess_resp = np.einsum("nki,nkj->nkij", grad_resp, centred) - resp[
+        :, :, None, None
+    ] * (precision[None] + grad_mean_log[:, None])
+    cross = np.einsum("koi,nkj->noij", regression, grad_resp)
+    result.append(
+        np.einsum("nko,nkij->noij", component_means, hess_resp)
+        + cross
+        + np.swapaxes(cross, 2, 3)
+    )
+    return result
+
+
+def check_groups_length(groups, n_samples):
+    """Validate the demonstration labels accepted by the baselines' ``fit``.
+
+    Parameters
+    ----------
+    groups : array-like of shape (n_samples,) or None
+    n_samples : int
+
+    Raises
+    ------
+    ValueError
+        If ``groups`` is not one label per sample.
+    """
+    if groups is None:
+        return
+    shape = np.shape(groups)
+    if shape != (n_samples,):
+        raise ValueError(
+            f"groups must hold one demonstration label per sample, of shape "
+            f"({n_samples},); got shape {shape}."
+        )
+
+
 class GMRRegressor(RegressorMixin, BaseEstimator):
     """Gaussian mixture regression (GMR).
 
@@ -374,6 +458,7 @@ class GMRRegressor(RegressorMixin, BaseEstimator):
             dtype=np.float64,
             ensure_min_samples=2,
         )
+        check_groups_length(groups, X.shape[0])
         Y = y.reshape(y.shape[0], -1)
         self.gmm_ = GaussianMixture(
             n_components=self.n_components,
@@ -421,6 +506,26 @@ class GMRRegressor(RegressorMixin, BaseEstimator):
             return self._format(gmr_predict(X, self.conditional_))
         mean, var = gmr_predict(X, self.conditional_, return_var=True)
         return self._format(mean), self._format(np.sqrt(np.maximum(var, 0.0)))
+
+    def predict_derivatives(self, X, order=2):
+        """Conditional mean and its derivatives in the inputs, analytically.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Query inputs.
+        order : {0, 1, 2}, default=2
+
+        Returns
+        -------
+        derivatives : list of ndarray
+            ``[Y, dY, d2Y]`` up to ``order``, of shapes (n_samples, n_outputs),
+            (n_samples, n_outputs, n_features) and (n_samples, n_outputs,
+            n_features, n_features); always 2-D in the outputs.
+        """
+        check_is_fitted(self)
+        X = validate_data(self, X, reset=False, dtype=np.float64)
+        return gmr_derivatives(X, self.conditional_, check_order(order))
 
     def _predict_mean_cov(self, X):
         """Mean and full output covariance at validated inputs.

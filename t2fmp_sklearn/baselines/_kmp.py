@@ -44,7 +44,8 @@ from sklearn.utils import check_random_state, gen_batches
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_array, check_is_fitted, validate_data
 
-from ._gmr import GMRRegressor
+from ..fuzzy._regressor import check_order
+from ._gmr import GMRRegressor, check_groups_length
 
 # A free output (NaN in a via-point) gets this variance, relative to the largest
 # reference variance: its weight in the KMP is then ~1e-8 of a reference point's.
@@ -78,6 +79,46 @@ def rbf_kernel(A, B, gamma):
     kernel : ndarray of shape (n_a, n_b)
     """
     return np.exp(-gamma * cdist(A, B, "sqeuclidean"))
+
+
+def kmp_derivatives(X, inputs, dual_coef, gamma, order=2):
+    """KMP mean ``k(s) α`` and its input derivatives, analytically.
+
+    ``∇k_n = -2ℓ (s - s_n) k_n`` and ``∇²k_n = (4ℓ² (s - s_n)(s - s_n)ᵀ - 2ℓ I) k_n``
+    for the Gaussian kernel of :func:`rbf_kernel`.
+
+    Parameters
+    ----------
+    X : ndarray of shape (n_samples, n_features)
+    inputs : ndarray of shape (n_reference, n_features)
+        Database inputs ``s_n``.
+    dual_coef : ndarray of shape (n_reference, n_outputs)
+        ``α = (K + λΣ)^-1 μ``.
+    gamma : float
+        ``ℓ``.
+    order : {0, 1, 2}, default=2
+
+    Returns
+    -------
+    derivatives : list of ndarray
+        ``mean`` (n_samples, n_outputs), then (n_samples, n_outputs, n_features)
+        and (n_samples, n_outputs, n_features, n_features) up to ``order``.
+    """
+    kernel = rbf_kernel(X, inputs, gamma)
+    result = [kernel @ dual_coef]
+    if order == 0:
+        return result
+    diff = X[:, None, :] - inputs[None, :, :]  # (n, N, i)
+    weighted = kernel[:, :, None] * diff
+    result.append(-2.0 * gamma * np.einsum("nmi,mo->noi", weighted, dual_coef))
+    if order == 2:
+        outer = np.einsum("nmi,nmj,mo->noij", weighted, diff, dual_coef)
+        eye = np.eye(X.shape[1])
+        result.append(
+            4.0 * gamma**2 * outer
+            - 2.0 * gamma * result[0][:, :, None, None] * eye
+        )
+    return result
 
 
 def kmp_system(inputs, covariances, gamma, regularization):
@@ -591,6 +632,7 @@ class KMPRegressor(RegressorMixin, BaseEstimator):
             dtype=np.float64,
             ensure_min_samples=2,
         )
+        check_groups_length(groups, X.shape[0])
         Y = y.reshape(y.shape[0], -1)
         self.reference_model_ = GMRRegressor(
             n_components=self.n_components,
@@ -724,6 +766,28 @@ class KMPRegressor(RegressorMixin, BaseEstimator):
         self.dual_coef_ = cho_solve(
             (mean_factor, False), means.reshape(-1), check_finite=False
         ).reshape(means.shape)
+
+    def predict_derivatives(self, X, order=2):
+        """KMP mean and its derivatives in the inputs, analytically.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Query inputs.
+        order : {0, 1, 2}, default=2
+
+        Returns
+        -------
+        derivatives : list of ndarray
+            ``[Y, dY, d2Y]`` up to ``order``, of shapes (n_samples, n_outputs),
+            (n_samples, n_outputs, n_features) and (n_samples, n_outputs,
+            n_features, n_features); always 2-D in the outputs.
+        """
+        check_is_fitted(self)
+        X = validate_data(self, X, reset=False, dtype=np.float64)
+        return kmp_derivatives(
+            X, self.reference_inputs_, self.dual_coef_, self.gamma, check_order(order)
+        )
 
     def _predict_mean(self, X):
         """KMP mean at validated inputs, shape (n_samples, n_outputs)."""
