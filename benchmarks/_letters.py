@@ -26,9 +26,12 @@ from sklearn.exceptions import ConvergenceWarning
 from t2fmp_sklearn import Type2FuzzyRegressor
 from t2fmp_sklearn.baselines import GMRRegressor, KMPRegressor
 from t2fmp_sklearn.datasets import load_demonstrations, make_letter_demos
+from t2fmp_sklearn.fuzzy import PAPER_PARAMETERS
 from t2fmp_sklearn.metrics import (
     demonstration_mean,
     demonstration_median,
+    rms_acceleration,
+    rms_jerk,
     smoothness,
     trajectory_error,
 )
@@ -201,7 +204,7 @@ def _fuzzy(paper=False, type1=False):
     """Factory of a Type2FuzzyRegressor configuration."""
     options = {}
     if paper:
-        options.update(antecedent="paper", consequent="local")
+        options.update(PAPER_PARAMETERS)
     if type1:
         options.update(membership_spread=0.0, output_spread=False)
 
@@ -228,11 +231,16 @@ METHODS_NOTE = (
     "k-means init); `gmr package` = `gmr.sklearn.GaussianMixtureRegressor` "
     "(init_params='kmeans++'); `KMP` = `KMPRegressor` (GMR reference, gamma=6, "
     "lambda=1, lambda_c=60, the authors' letter settings); `T2FMP` = "
-    "`Type2FuzzyRegressor` defaults (antecedent='marginal', consequent='global'); "
-    "`T2FMP (paper-exact)` = antecedent='paper', consequent='local' (the printed "
-    "configuration); `Type-1` variants add membership_spread=0.0, "
-    "output_spread=False. Each method is fitted on the stacked demonstrations "
-    "(inputs, outputs, groups) and reproduces one trajectory at the common inputs."
+    "`Type2FuzzyRegressor` defaults (antecedent='marginal', interval='proportional', "
+    "softening=3, consequent='global'); `T2FMP (paper-exact)` = "
+    "`fuzzy.PAPER_PARAMETERS` (antecedent='paper', interval='clip', softening=0, "
+    "consequent='local': Eqs. (9), (12) and (15) as printed); `Type-1` variants add "
+    "membership_spread=0.0, output_spread=False. Each method is fitted on the "
+    "stacked demonstrations (inputs, outputs, groups) and reproduces one trajectory "
+    "at the common inputs. `RMS acc` and `RMS jerk`: root mean square of the second "
+    "and third derivatives of the reproduction by finite differences, on 2 000 "
+    "evenly spaced inputs over the demonstrated range for a time input (per sample "
+    "index of the common query inputs otherwise), in position units per s² and s³."
 )
 
 
@@ -269,6 +277,9 @@ class Evaluation:
         Convergence warnings raised by the fits.
     trajectory, std : ndarray of shape (n_points, n_outputs) or None
         The first seed's reproduction and band (for the figures).
+    accelerations, jerks : list of float
+        RMS acceleration and jerk of the reproduction, per seed
+        (:func:`executed_smoothness`).
     """
 
     times: list
@@ -280,15 +291,19 @@ class Evaluation:
     n_warnings: int
     trajectory: np.ndarray
     std: np.ndarray
+    accelerations: list
+    jerks: list
 
     def summary(self):
-        """Row of a table: Tc median, Et and St mean and sd over the seeds."""
+        """Row of a table: Tc median, Et, St, RMS acceleration and jerk over seeds."""
         row = {
             "Tc [s]": float(np.median(self.times)),
             "Et": float(np.mean(self.errors)),
             "Et sd": float(np.std(self.errors)),
             "St": float(np.mean(self.smoothnesses)),
             "St sd": float(np.std(self.smoothnesses)),
+            "RMS acc": float(np.mean(self.accelerations)),
+            "RMS jerk": float(np.mean(self.jerks)),
         }
         if self.own_errors:
             row["Et (own inputs)"] = float(np.mean(self.own_errors))
@@ -323,6 +338,7 @@ def evaluate(factory, n_components, demos, seeds, *, reference=None, own_inputs=
     reference = demos if reference is None else reference
     query = demos.query()
     times, errors, smooth, clean, own, n_iter = [], [], [], [], [], []
+    accelerations, jerks = [], []
     trajectory = std = None
     n_warnings = 0
     for seed in seeds:
@@ -346,6 +362,9 @@ def evaluate(factory, n_components, demos, seeds, *, reference=None, own_inputs=
         errors.append(trajectory_error(demos.y, mean, groups=demos.groups))
         clean.append(trajectory_error(reference.y, mean, groups=reference.groups))
         smooth.append(smoothness(mean))
+        acceleration, jerk = executed_smoothness(model.predict, query)
+        accelerations.append(acceleration)
+        jerks.append(jerk)
         n_iter.append(_iterations(model))
         if own_inputs:
             own.append(
@@ -354,8 +373,42 @@ def evaluate(factory, n_components, demos, seeds, *, reference=None, own_inputs=
         if trajectory is None:
             trajectory, std = mean, band
     return Evaluation(
-        times, errors, smooth, clean, own, n_iter, n_warnings, trajectory, std
+        times,
+        errors,
+        smooth,
+        clean,
+        own,
+        n_iter,
+        n_warnings,
+        trajectory,
+        std,
+        accelerations,
+        jerks,
     )
+
+
+#: Inputs on which the smoothness of a time-indexed reproduction is measured.
+SMOOTHNESS_POINTS = 2000
+
+
+def executed_smoothness(predict, query):
+    """RMS acceleration and jerk of a reproduction, by finite differences.
+
+    A single (time) input: ``predict`` on :data:`SMOOTHNESS_POINTS` evenly spaced
+    inputs over the range of ``query``. Several inputs: the reproduction at the
+    query inputs, per sample index (a path through the input space has no time).
+
+    Returns
+    -------
+    acceleration, jerk : float
+    """
+    if query.shape[1] == 1:
+        t = np.linspace(query.min(), query.max(), SMOOTHNESS_POINTS)
+        trajectory = predict(t[:, None])
+    else:
+        t = np.arange(query.shape[0], dtype=float)
+        trajectory = predict(query)
+    return rms_acceleration(trajectory, t), rms_jerk(trajectory, t)
 
 
 def _iterations(model):
@@ -386,12 +439,23 @@ def pointwise_rows(demos, reference=None):
             "Et sd": 0.0,
             "St": smoothness(trajectory),
             "St sd": 0.0,
+            **_sampled_smoothness(trajectory, demos),
             "Et clean": trajectory_error(
                 reference.y, trajectory, groups=reference.groups
             ),
             "trajectory": trajectory,
         }
     return rows
+
+
+def _sampled_smoothness(trajectory, demos):
+    """RMS acceleration and jerk of a trajectory at the demonstrations' samples."""
+    query = demos.query()
+    t = query[:, 0] if query.shape[1] == 1 else np.arange(len(query), dtype=float)
+    return {
+        "RMS acc": rms_acceleration(trajectory, t),
+        "RMS jerk": rms_jerk(trajectory, t),
+    }
 
 
 def sweep(parameter, values, case, method_names, seeds, *, own_inputs=False):
@@ -467,6 +531,8 @@ RATIOS = {
     "Tc/Tc(T2FMP)": ("Tc [s]", "T2FMP"),
     "Et/Et(GMR)": ("Et", "GMR"),
     "St/St(GMR)": ("St", "GMR"),
+    "acc/acc(GMR)": ("RMS acc", "GMR"),
+    "jerk/jerk(GMR)": ("RMS jerk", "GMR"),
 }
 
 
@@ -494,7 +560,10 @@ def paper_table(paper, index):
         counterpart are empty.
     """
     ours = pd.DataFrame(paper, index=["Tc [s]", "Et", "St"]).T
-    ours = _with_ratios(ours)
+    ours["RMS acc"] = ours["RMS jerk"] = np.nan  # not reported by the paper
+    ours = _with_ratios(ours).drop(
+        columns=["RMS acc", "RMS jerk", "acc/acc(GMR)", "jerk/jerk(GMR)"]
+    )
     rows = [PAPER_ROW.get(name) for name in index]
     table = ours.reindex(rows)
     table.index = index
@@ -538,7 +607,7 @@ def compare_methods(demos, n_components, seeds, *, reference=None):
         rows[name] = row
     table = _with_ratios(pd.DataFrame.from_dict(rows, orient="index"))
     table.index.name = "method"
-    columns = ["Tc [s]", "Et", "Et sd", "St", "St sd"]
+    columns = ["Tc [s]", "Et", "Et sd", "St", "St sd", "RMS acc", "RMS jerk"]
     if reference is not None:
         columns.append("Et clean")
     table = table[[*columns, *RATIOS, "not converged"]]
