@@ -12,11 +12,19 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .baselines import GMRRegressor
 from .cluster import GKClustering
 from .datasets import make_letter_demos
 from .environment._demo_sections import fmpec_sections
-from .fuzzy import Type2FuzzyRegressor
-from .metrics import demonstration_median, smoothness, trajectory_error
+from .fuzzy import PAPER_PARAMETERS, Type2FuzzyRegressor
+from .metrics import (
+    demonstration_median,
+    refinement_test,
+    rms_acceleration,
+    rms_jerk,
+    smoothness,
+    trajectory_error,
+)
 from .primitives._demo_sections import modulation_section, superposition_section
 
 #: The configurations of the reproduction section: the defaults, the type-1 model
@@ -24,14 +32,20 @@ from .primitives._demo_sections import modulation_section, superposition_section
 REPRODUCTION_VARIANTS = {
     "T2FMP": {},
     "Type-1": {"membership_spread": 0.0, "output_spread": False},
-    "T2FMP (paper-exact)": {"antecedent": "paper", "consequent": "local"},
+    "T2FMP (paper-exact)": dict(PAPER_PARAMETERS),
     "Type-1 (paper-exact)": {
-        "antecedent": "paper",
-        "consequent": "local",
+        **PAPER_PARAMETERS,
         "membership_spread": 0.0,
         "output_spread": False,
     },
 }
+
+
+def _speed(model, t):
+    """Speed ``‖dξ/dt‖`` of a fitted model along the inputs ``t``."""
+    if hasattr(model, "predict_derivatives"):
+        return np.linalg.norm(model.predict_derivatives(t, order=1)[1][:, :, 0], axis=1)
+    return np.linalg.norm(np.gradient(model.predict(t), t[:, 0], axis=0), axis=1)
 
 
 @dataclass
@@ -119,36 +133,51 @@ def reproduction_section(context):
     )
     t = X[groups == 0]
     rows, fitted = {}, {}
-    for name, params in REPRODUCTION_VARIANTS.items():
-        model = Type2FuzzyRegressor(n_clusters=8, random_state=context.seed, **params)
+    models = {
+        name: Type2FuzzyRegressor(n_clusters=8, random_state=context.seed, **params)
+        for name, params in REPRODUCTION_VARIANTS.items()
+    }
+    models["GMR"] = GMRRegressor(8, random_state=context.seed)
+    for name, model in models.items():
         start = time.perf_counter()
         model.fit(X, y, groups=groups)
         elapsed = time.perf_counter() - start
         trajectory = model.predict(t)
         fitted[name] = model
+        refined = refinement_test(model.predict, t.min(), t.max(), n_points=1000)
         rows[name] = {
             "Tc [ms]": 1e3 * elapsed,
             "Et": trajectory_error(y, trajectory, groups=groups),
             "St": smoothness(trajectory),
+            "RMS acc": refined.acceleration,
+            "RMS jerk": refined.jerk,
+            "v-step ratio": refined.velocity_ratio,
         }
     median = demonstration_median(y, groups)
     rows["pointwise median (Et floor)"] = {
         "Tc [ms]": np.nan,
         "Et": trajectory_error(y, median, groups=groups),
         "St": smoothness(median),
+        "RMS acc": rms_acceleration(median, t),
+        "RMS jerk": rms_jerk(median, t),
+        "v-step ratio": np.nan,
     }
     table = pd.DataFrame(rows).T
     table.index.name = "model"
     notes = (
-        f"12 embedded demonstrations of {context.letter}, 8 rules per output. "
-        "Et: mean distance to the demonstrations; St: smoothness (lower is "
-        "smoother). The pointwise geometric median is the smallest Et possible."
+        f"12 embedded demonstrations of {context.letter}, 8 rules per output (GMR: 8 "
+        "components). Et: mean distance to the demonstrations; St: the paper's "
+        "smoothness (mean squared step, lower is smoother); RMS acc and RMS jerk of "
+        "the trajectory on 4 000 time steps; v-step ratio: how much the largest "
+        "velocity step shrinks from 1 000 to 4 000 time steps (about 4 for a smooth "
+        "trajectory, about 1 where the velocity jumps, as with the printed clips of "
+        "Eq. (9)). The pointwise geometric median is the smallest Et possible."
     )
 
     def draw(plt):
         model = fitted["T2FMP"]
         mean, std = model.predict(t, return_std=True)
-        fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+        fig, axes = plt.subplots(1, 4, figsize=(17, 3.8))
         for h in np.unique(groups):
             demo = y[groups == h]
             axes[0].plot(demo[:, 0], demo[:, 1], color="0.75", lw=0.8)
@@ -170,6 +199,21 @@ def reproduction_section(context):
             ax.plot(t[:, 0], mean[:, r], "r-", lw=2)
             ax.set(xlabel="t [s]", ylabel=label)
         axes[1].legend(loc="best")
+        dense = np.linspace(t.min(), t.max(), 2000)[:, None]
+        for name, style in (
+            ("T2FMP (paper-exact)", "0.6"),
+            ("GMR", "b"),
+            ("T2FMP", "r"),
+        ):
+            axes[3].plot(
+                dense[:, 0],
+                _speed(fitted[name], dense),
+                color=style,
+                lw=1.2,
+                label=name,
+            )
+        axes[3].set(xlabel="t [s]", ylabel="speed ‖dξ/dt‖", title="velocity profile")
+        axes[3].legend(loc="best", fontsize=8)
         fig.tight_layout()
         return fig
 
