@@ -27,7 +27,6 @@ References
 """
 
 import warnings
-from functools import lru_cache
 from numbers import Integral, Real
 
 import numpy as np
@@ -45,8 +44,8 @@ from sklearn.utils.validation import (
     check_is_fitted,
     validate_data,
 )
-from threadpoolctl import ThreadpoolController
 
+from .._threads import single_blas_thread
 from ..cluster import gustafson_kessel
 from ..cluster._fuzzy_math import _distances_ln, _memberships_ln, fast_power
 from ..cluster._gk import GK_PARAMETER_CONSTRAINTS
@@ -60,22 +59,6 @@ _CHUNK_BYTES = 4 * 2**20
 
 # Points per cluster that max_samples="auto" clusters (see the class docstring).
 _SAMPLES_PER_CLUSTER = 250
-
-
-@lru_cache(maxsize=1)
-def _threadpool_controller():
-    """The BLAS libraries loaded by NumPy, found once (the search takes 0.1 ms)."""
-    return ThreadpoolController()
-
-
-def _single_threaded_blas():
-    """Context limiting BLAS to one thread, as scikit-learn's KMeans does.
-
-    The products here are thin (``n_clusters * n_features`` rows by 2 or 3
-    columns): BLAS threads cannot speed them up, and on a busy machine waiting for
-    them made the clustering five times slower.
-    """
-    return _threadpool_controller().limit(limits=1, user_api="blas")
 
 
 def _batches(n_samples, n_clusters, n_features):
@@ -145,7 +128,7 @@ def distance_losses(X, centers, norm_matrices, fuzzifier=2.0):
     """
     n_clusters, n_features = centers.shape
     loss = np.empty(X.shape[0])
-    with _single_threaded_blas():
+    with single_blas_thread():
         for rows in _batches(X.shape[0], n_clusters, n_features):
             distances = _distances_ln(X[rows], centers, norm_matrices)
             loss[rows] = _loss_from_distances(distances, fuzzifier)
@@ -388,7 +371,7 @@ class EnvironmentClassifier(
                 )
         random_state = check_random_state(self.random_state)
         X_fit, weight_fit = self._subsample(X, sample_weight, random_state)
-        with _single_threaded_blas():
+        with single_blas_thread():
             result = gustafson_kessel(
                 X_fit,
                 self.n_clusters,
@@ -512,7 +495,7 @@ class EnvironmentClassifier(
         """
         X = self._validate_positions(X)
         memberships = np.empty((X.shape[0], self.n_clusters))
-        with _single_threaded_blas():
+        with single_blas_thread():
             for rows in _batches(X.shape[0], self.n_clusters, X.shape[1]):
                 distances = _distances_ln(
                     X[rows], self.cluster_centers_, self.norm_matrices_

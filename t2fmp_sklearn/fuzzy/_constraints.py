@@ -19,7 +19,9 @@ Three kinds cover the usual needs:
 
 Each quadratic program is built once per shape with cvxpy parameters (disciplined
 parametrised programming) and re-solved by changing parameter values; the problems
-live in a per-thread cache, never in an estimator's state.
+live in a per-thread cache, never in an estimator's state, and are solved without
+warm start, so that a result does not depend on what the cache solved before (nor
+on the thread).
 """
 
 import threading
@@ -289,7 +291,10 @@ class _LeastSquaresProgram:
 
     def solve(self, P, q, C, d, solver_options):
         self.P.value, self.q.value, self.C.value, self.d.value = P, q, C, d
-        self.problem.solve(solver="CLARABEL", **(solver_options or {}))
+        # No warm start: a re-used Clarabel instance gives results (to round-off)
+        # that depend on the problems it solved before.
+        options = {"warm_start": False, **(solver_options or {})}
+        self.problem.solve(solver="CLARABEL", **options)
         return self.problem.status, self.x.value
 
 
@@ -319,7 +324,8 @@ def solve_constrained_lsq(P, q, C, d, *, solver_options=None, describe=""):
     C : ndarray of shape (m, n)
     d : ndarray of shape (m,)
     solver_options : dict, default=None
-        Keyword arguments of ``cvxpy.Problem.solve`` (Clarabel settings).
+        Keyword arguments of ``cvxpy.Problem.solve`` (Clarabel settings;
+        ``warm_start`` is False unless given).
     describe : str, default=""
         What is being solved, for error messages ("output 1, rules [2, 3]").
 
