@@ -193,10 +193,15 @@ def squared_norm_distances(X, centers, norm_matrices):
 
 
 def _distances_ln(X, centers, norm_matrices):
-    """:func:`squared_norm_distances` in the cluster-major layout (n_clusters, n)."""
-    return whitened_distances(
-        np.ascontiguousarray(X.T), centers, norm_factors(norm_matrices)
-    )
+    """:func:`squared_norm_distances` in the cluster-major layout (n_clusters, n).
+
+    Points and centres are first taken relative to the centres' mean: far from the
+    origin (a time stamp of 1.7e9 s, coordinates in a world frame), whitening the
+    raw coordinates would cancel most of their digits.
+    """
+    origin = centers.mean(axis=0)
+    XT = X.T - origin[:, None]
+    return whitened_distances(XT, centers - origin, norm_factors(norm_matrices))
 
 
 def norm_factors(norm_matrices):

@@ -97,6 +97,11 @@ class GKResult(NamedTuple):
 def standardization(X, sample_weight=None):
     """Weighted mean and scale per feature; constant features get scale one.
 
+    Computed on the data divided by each column's largest magnitude, so that the
+    squares of neither tiny (1e-150) nor huge (1e150) values leave float64. A
+    feature whose spread is below round-off of its magnitude (``1e-12 |mean|``) is
+    constant and left unscaled.
+
     Parameters
     ----------
     X : ndarray of shape (n_samples, n_features)
@@ -108,12 +113,41 @@ def standardization(X, sample_weight=None):
     scale : ndarray of shape (n_features,)
         Positive standard deviations.
     """
-    mean = np.average(X, axis=0, weights=sample_weight)
-    var = np.average((X - mean) ** 2, axis=0, weights=sample_weight)
-    # A feature that is constant (to round-off) is left unscaled.
-    spread = np.maximum(np.abs(mean), 1.0)
-    scale = np.where(var > (1e-12 * spread) ** 2, np.sqrt(var), 1.0)
-    return mean, scale
+    peak = np.max(np.abs(X), axis=0)
+    peak = np.where(peak > 0.0, peak, 1.0)
+    unit = X / peak
+    mean = np.average(unit, axis=0, weights=sample_weight)
+    spread = np.sqrt(np.average((unit - mean) ** 2, axis=0, weights=sample_weight))
+    constant = spread <= 1e-12 * np.abs(mean)
+    return mean * peak, np.where(constant, 1.0, spread * peak)
+
+
+def check_representable(scale, what):
+    """Raise a ValueError if a feature's spread has no normal float64 square.
+
+    The squared spread is the unit of the covariances of Eq. (7) and of the
+    squared distances of Eqs. (4), (15) and (28) in the units of the data; the
+    model cannot be stated in those units when it over- or underflows.
+
+    Parameters
+    ----------
+    scale : ndarray of shape (n_features,)
+        Spreads from :func:`standardization`.
+    what : str
+        The data named in the message ("X", "y").
+    """
+    info = np.finfo(np.float64)
+    with np.errstate(over="ignore", under="ignore"):
+        square = scale * scale
+    bad = np.flatnonzero(~((square >= info.tiny) & (square <= info.max)))
+    if bad.size:
+        raise ValueError(
+            f"{what} column(s) {bad.tolist()} have a spread (standard deviation) of "
+            f"{[float(f'{v:.3g}') for v in scale[bad]]}, whose square (the unit of "
+            "the covariances and squared distances of Eqs. (4)-(7)) is not "
+            "representable in float64 (spreads from about 1.5e-154 to 1.3e154 "
+            f"are); express {what} in other units."
+        )
 
 
 def _initial_memberships(Z, n_clusters, fuzzifier, init, sample_weight, random_state):
@@ -366,6 +400,7 @@ def gustafson_kessel(
     random_state = check_random_state(random_state)
     n_features = X.shape[1]
     mean, scale = standardization(X, sample_weight)
+    check_representable(scale, "X")
     Z = (X - mean) / scale
     reference = np.atleast_2d(
         np.cov(Z, rowvar=False, aweights=sample_weight, bias=True)
@@ -592,6 +627,13 @@ class GKClustering(
             sample_weight = _check_sample_weight(
                 sample_weight, X, ensure_non_negative=True
             )
+            n_positive = int(np.count_nonzero(sample_weight > 0))
+            if n_positive < self.n_clusters:
+                raise ValueError(
+                    f"sample_weight has {n_positive} positive weight(s); "
+                    f"n_clusters={self.n_clusters} clusters need at least as many "
+                    "samples of positive weight."
+                )
         init = self.init
         if not isinstance(init, str):
             init = np.asarray(init, dtype=np.float64)
@@ -634,8 +676,15 @@ class GKClustering(
         return self
 
     def _memberships(self, X):
-        """Memberships (n_samples, n_clusters) and distances of validated ``X``."""
-        distances = _distances_ln(X, self.cluster_centers_, self.norm_matrices_)
+        """Memberships (n_clusters, n_samples) and distances of validated ``X``."""
+        with np.errstate(over="ignore", invalid="ignore"):
+            distances = _distances_ln(X, self.cluster_centers_, self.norm_matrices_)
+        if not np.all(np.isfinite(distances)):
+            raise ValueError(
+                "X holds points so far from the clusters (up to "
+                f"{float(np.max(np.abs(X))):.3g}) that their squared distances "
+                "overflow float64."
+            )
         return _memberships_ln(distances, self.fuzzifier), distances
 
     def transform(self, X):

@@ -140,6 +140,56 @@ def test_memberships_are_invariant_to_feature_scaling():
     )
 
 
+# Units (x1e-3 to x1e150, including ones whose squares the old standardisation
+# took for constant data) and origins (time stamps of 1e5 and 1.7e9 s).
+UNITS = [(1e-3, 0.0), (1e3, 0.0), (1.0, 1e5), (1.0, 1.7e9), (1e3, 1e5)]
+UNITS += [(1e-150, 0.0), (1e150, 0.0)]
+
+
+@pytest.mark.parametrize(("unit", "origin"), UNITS)
+def test_partition_does_not_depend_on_units_or_origin(unit, origin):
+    X, _ = _crossing_bars(seed=5)
+    probes = np.random.default_rng(1).uniform(-6, 6, (200, 2))
+    a = GKClustering(3, random_state=0).fit(X)
+    b = GKClustering(3, random_state=0).fit(X * unit + origin)
+    np.testing.assert_array_equal(b.labels_, a.labels_)
+    np.testing.assert_allclose(
+        b.transform(probes * unit + origin), a.transform(probes), atol=1e-5
+    )
+    # Centres far from the origin carry the round-off of their magnitude.
+    np.testing.assert_allclose(
+        (b.cluster_centers_ - origin) / unit,
+        a.cluster_centers_,
+        atol=1e-8 + 1e-15 * origin / unit,
+    )
+    np.testing.assert_allclose(b.covariances_ / unit**2, a.covariances_, rtol=1e-6)
+    assert b.objective_ / unit**2 == pytest.approx(a.objective_, rel=1e-6)
+
+
+@pytest.mark.parametrize("unit", [1e300, 1e-300])
+def test_units_whose_squares_leave_float64_raise(unit):
+    X, _ = _crossing_bars(seed=5)
+    with pytest.raises(ValueError, match=r"X column\(s\) \[0, 1\] have a spread"):
+        GKClustering(3, random_state=0).fit(X * unit)
+
+
+def test_points_too_far_for_float64_raise():
+    X, _ = _crossing_bars(seed=5)
+    gk = GKClustering(3, random_state=0).fit(X)
+    assert np.all(np.isfinite(gk.transform([[1e100, 0.0]])))
+    for method in (gk.transform, gk.predict, gk.score):
+        with pytest.raises(ValueError, match="so far from the clusters"):
+            method([[1e200, 0.0]])
+
+
+def test_fewer_positive_weights_than_clusters_raise():
+    X, _ = _crossing_bars(seed=5)
+    weights = np.zeros(len(X))
+    weights[:2] = 1.0
+    with pytest.raises(ValueError, match="2 positive weight"):
+        GKClustering(3, random_state=0).fit(X, sample_weight=weights)
+
+
 def test_cluster_volume_scales_objective_only():
     X, _ = _crossing_bars(seed=6)
     a = GKClustering(3, random_state=0).fit(X)

@@ -145,6 +145,30 @@ def test_gamma_does_not_depend_on_units_or_cluster_volume():
     assert volume.eta2_ == pytest.approx(5.0 ** (1 / 3) * metres.eta2_)
 
 
+@pytest.mark.parametrize(
+    ("unit", "origin"),
+    [(1e-3, 0.0), (1e3, 0.0), (1.0, 1e5), (1.0, 1.7e9), (1e-150, 0.0), (1e150, 0.0)],
+)
+def test_gamma_does_not_depend_on_units_or_origin(unit, origin):
+    X = make_point_cloud("c", 1500, random_state=0)
+    Q = np.random.default_rng(1).uniform(X.min(0) - 0.5, X.max(0) + 0.5, (500, 2))
+    reference = EnvironmentClassifier(8, random_state=0).fit(X)
+    moved = EnvironmentClassifier(8, random_state=0).fit(X * unit + origin)
+    np.testing.assert_allclose(
+        moved.score_samples(Q * unit + origin), reference.score_samples(Q), rtol=1e-4
+    )
+    np.testing.assert_array_equal(
+        moved.predict(Q * unit + origin), reference.predict(Q)
+    )
+
+
+@pytest.mark.parametrize("unit", [1e300, 1e-300])
+def test_units_whose_squares_leave_float64_raise(unit):
+    X = make_point_cloud("c", 500, random_state=0)
+    with pytest.raises(ValueError, match="have a spread"):
+        EnvironmentClassifier(5, random_state=0).fit(X * unit)
+
+
 def test_transform_supports_set_output():
     pd = pytest.importorskip("pandas")
     X = make_point_cloud("ring", 300, random_state=0)
