@@ -1,6 +1,7 @@
 """Type2FuzzyRegressor: the T2FMP, one interval type-2 fuzzy model per output.
 
-Identification (Algorithm 1 of [1]) of the model of output ``r``:
+Identification (Algorithm 1 of [1], :mod:`~t2fmp_sklearn.fuzzy._identification`) of
+the model of output ``r``:
 
 1. G-K clustering of ``d_r(k) = [s(k); ξ_r(k)]`` (Eqs. (4)-(7));
 2. membership spreads ``Δμ_l`` from the aligned demonstrations (Eq. (8));
@@ -19,10 +20,9 @@ References
 
 import copy
 import warnings
-from numbers import Real
+from numbers import Integral, Real
 
 import numpy as np
-import scipy.linalg
 from sklearn.base import BaseEstimator, RegressorMixin, _fit_context
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.utils import check_random_state
@@ -35,26 +35,22 @@ from sklearn.utils.validation import (
 
 from .._threads import single_blas_thread
 from ..cluster._fuzzy_math import fuzzy_memberships, squared_norm_distances
-from ..cluster._gk import (
-    GK_PARAMETER_CONSTRAINTS,
-    gustafson_kessel,
-    standardization,
+from ..cluster._gk import GK_PARAMETER_CONSTRAINTS
+from ._identification import (
+    _input_transform,  # noqa: F401  (re-exported for the derivative tests)
+    canonical_order,
+    coefficients_to_data_units,
+    constraint_rows,
+    data_units,
+    demonstration_alignment,
+    fit_consequents,
+    fit_output,
+    inputs_to_standard,
+    to_data_units,
+    to_standard_units,
 )
-from ._constraints import reduce_rows, solve_constrained_lsq
 from ._intervals import INTERVALS
-from ._model import (
-    ModelStack,
-    Type2FuzzyModel,
-    antecedent_norms,
-    cholesky_objective,
-    global_consequents,
-    global_design,
-    local_consequents,
-    membership_softening,
-    membership_spread,
-    output_spread,
-    type2_weights,
-)
+from ._model import ModelStack
 
 #: The identification printed in [1]: ``Type2FuzzyRegressor(**PAPER_PARAMETERS)``.
 PAPER_PARAMETERS = {
@@ -72,250 +68,36 @@ def check_order(order):
     return int(order)
 
 
-def demonstration_alignment(X, groups):
-    """Alignment labels for Eq. (8): the position of each sample in its demonstration.
+def _numeric_targets(y):
+    """``y`` as a float array, or a ValueError saying that outputs are numbers.
 
-    Parameters
-    ----------
-    X : ndarray of shape (n_samples, n_inputs)
-        Inputs (used when ``groups`` is None).
-    groups : array-like of shape (n_samples,) or None
-        Demonstration of each sample, the samples of a demonstration in order. All
-        demonstrations must have the same length. Without groups, samples with
-        identical inputs are taken as aligned (the points of different
-        demonstrations at the same time stamp).
-
-    Returns
-    -------
-    alignment : ndarray of shape (n_samples,) of int
+    scikit-learn's ``y_numeric`` converts object arrays only; an array of strings
+    would otherwise fail deep inside the clustering.
     """
-    if groups is None:
-        alignment = np.unique(X, axis=0, return_inverse=True)[1].ravel()
-        if np.bincount(alignment).max() < 2:
-            warnings.warn(
-                "membership_spread='auto' without groups aligns samples with "
-                "identical inputs, and no input repeats: the membership spread is 0 "
-                "(type-1 memberships). Pass groups=... to fit.",
-                UserWarning,
-                stacklevel=5,
-            )
-        return alignment
-    _, inverse, counts = np.unique(groups, return_inverse=True, return_counts=True)
-    if np.unique(counts).size > 1:
+    if y is None:
+        return y  # scikit-learn's "requires y" message
+    array = np.asarray(y) if not hasattr(y, "dtype") else y
+    kind = getattr(array.dtype, "kind", "O")
+    if kind in "biuf" or kind == "c":  # complex: scikit-learn's own message
+        return y
+    try:
+        return np.asarray(array, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
         raise ValueError(
-            "membership_spread='auto' needs demonstrations of equal length to align "
-            f"them (Eq. (8)); found lengths {sorted(set(counts.tolist()))}. Resample "
-            "the demonstrations or set membership_spread to a number."
-        )
-    # Rank of each sample within its group, in order of appearance.
-    order = np.argsort(inverse, kind="stable")
-    rank = np.empty(len(inverse), dtype=int)
-    rank[order] = np.arange(len(inverse)) - np.repeat(
-        np.cumsum(counts) - counts, counts
-    )
-    return rank
+            "y must hold numbers (the outputs ξ: positions, velocities, ...), got "
+            f"an array of dtype {array.dtype} ({exc})."
+        ) from exc
 
 
-def _input_transform(mean, scale):
-    """``T`` with ``a_original = T a_standardised`` for ``a = [a_0, a_1..a_I]``."""
-    n_inputs = mean.size
-    T = np.zeros((n_inputs + 1, n_inputs + 1))
-    T[0, 0] = 1.0
-    T[0, 1:] = -mean / scale
-    T[1:, 1:] = np.diag(1.0 / scale)
-    return T
-
-
-def _constraint_rows(constraints, n_inputs, n_rules, input_range, transform):
-    """Per-rule rows ``(C_lower, d_lower, C_upper, d_upper)`` in standardised units."""
-    p = n_inputs + 1
-    empty = (np.empty((0, p)), np.empty(0))
-    per_rule = {}
-    for constraint in constraints:
-        rules, C, d, bound = constraint.rows(n_inputs, n_rules, input_range)
-        C = C @ transform  # rows on original coefficients, applied to a = T b
-        for rule in rules.tolist():
-            lower, upper = per_rule.get(rule, (empty, empty))
-            if bound in ("lower", "both"):
-                lower = (np.vstack([lower[0], C]), np.concatenate([lower[1], d]))
-            if bound in ("upper", "both"):
-                upper = (np.vstack([upper[0], C]), np.concatenate([upper[1], d]))
-            per_rule[rule] = (lower, upper)
-    return per_rule
-
-
-def _solve_rules(problems, rules, p, solver_options, output):
-    """Solve block-separable rule problems jointly; name the infeasible rules.
-
-    ``problems`` maps rule -> (P, q, C, d). Returns rule -> solution.
-    """
-    n = len(rules) * p
-    P = scipy.linalg.block_diag(*(problems[r][0] for r in rules))
-    q = np.concatenate([problems[r][1] for r in rules])
-    C_parts, d_parts = [], []
-    for position, rule in enumerate(rules):
-        C, d = problems[rule][2], problems[rule][3]
-        full = np.zeros((C.shape[0], n))
-        full[:, position * p : (position + 1) * p] = C
-        C_parts.append(full)
-        d_parts.append(d)
-    C, d, impossible = reduce_rows(np.vstack(C_parts), np.concatenate(d_parts))
-    x = None
-    if not impossible:
-        x = solve_constrained_lsq(
-            P,
-            q,
-            C,
-            d,
-            solver_options=solver_options,
-            describe=f"output {output}, rules {list(rules)}",
-        )
-    if x is None:
-        bad = [r for r in rules if _infeasible(problems[r], solver_options, output, r)]
+def _check_finite_result(arrays, X):
+    """Raise a ValueError if a reproduction over- or underflowed to non-finite."""
+    if not all(np.all(np.isfinite(a)) for a in arrays):
         raise ValueError(
-            f"The constraints of output {output} are infeasible for rule(s) {bad} "
-            "(no local model satisfies them all)."
+            "The reproduction at some rows of X is not finite in float64: the "
+            f"inputs (up to {float(np.max(np.abs(X))):.3g}) lie so far from the "
+            "training inputs that their squared distances of Eq. (15), or the "
+            "outputs extrapolated there, overflow."
         )
-    return {rule: x[i * p : (i + 1) * p] for i, rule in enumerate(rules)}
-
-
-def _infeasible(problem, solver_options, output, rule):
-    """Whether one rule's constrained problem has no solution."""
-    P, q, C, d = problem
-    C, d, impossible = reduce_rows(C, d)
-    if impossible:
-        return True
-    describe = f"output {output}, rule {rule}"
-    return (
-        solve_constrained_lsq(
-            P, q, C, d, solver_options=solver_options, describe=describe
-        )
-        is None
-    )
-
-
-def _local_problem(regressors, weights, target):
-    """``(P, q)`` of ``½‖W^(1/2)(S a - ξ)‖²`` for one rule."""
-    gram = (regressors * weights[:, None]).T @ regressors
-    rhs = regressors.T @ (weights * target)
-    return cholesky_objective(gram, rhs)
-
-
-def _fit_output(X, target, alignment, sample_weight, constraints, params, seed):
-    """Identify the type-2 fuzzy model of one output (Algorithm 1, steps 2.x).
-
-    Returns
-    -------
-    model : Type2FuzzyModel
-    gk : GKResult
-        The antecedent clustering (iterations, convergence).
-    """
-    n_samples, n_inputs = X.shape
-    p = n_inputs + 1
-    gk = gustafson_kessel(
-        np.c_[X, target],
-        params["n_clusters"],
-        fuzzifier=params["fuzzifier"],
-        max_iter=params["max_iter"],
-        tol=params["tol"],
-        init=params["init"],
-        n_init=params["n_init"],
-        covariance_blend=params["covariance_blend"],
-        max_condition=params["max_condition"],
-        accelerate=params["accelerate"],
-        sample_weight=sample_weight,
-        random_state=seed,
-    )
-    n_rules = gk.centers.shape[0]
-    memberships = gk.memberships  # (n_samples, n_rules), Eq. (5) on d_r(k)
-    if params["membership_spread"] == "auto":
-        spread = membership_spread(memberships, alignment)  # Eq. (8)
-    else:
-        spread = np.full(n_rules, float(params["membership_spread"]))
-    antecedents = Type2FuzzyModel(
-        centers=gk.centers,
-        covariances=gk.covariances,
-        norm_matrices=gk.norm_matrices,
-        input_norms=antecedent_norms(
-            gk.covariances, gk.norm_matrices, n_inputs, params["antecedent"]
-        ),
-        membership_spread=spread,
-        lower_coef=np.zeros((n_rules, p)),
-        upper_coef=np.zeros((n_rules, p)),
-        pinned=np.zeros(n_rules, dtype=bool),
-        fuzzifier=params["fuzzifier"],
-        interval=params["interval"],
-        softening=None,
-    )
-    antecedents = antecedents._replace(
-        softening=membership_softening(antecedents, params["softening"])
-    )
-    model = _fit_consequents(
-        antecedents, X, target, memberships, sample_weight, constraints, params
-    )
-    return model, gk
-
-
-def _fit_consequents(model, X, target, memberships, sample_weight, constraints, params):
-    """The consequents of one output model on given antecedents, Eqs. (10)-(14).
-
-    Parameters
-    ----------
-    model : Type2FuzzyModel
-        Antecedents (clusters, input norms, ``Δμ``); its coefficients are replaced.
-    X : ndarray of shape (n_samples, n_inputs)
-    target : ndarray of shape (n_samples,)
-    memberships : ndarray of shape (n_samples, n_rules)
-        Type-1 memberships of the training data ``[s; ξ_r]`` (Eq. (5)).
-    sample_weight : ndarray of shape (n_samples,) or None
-    constraints : list of constraint objects
-    params : dict
-        ``output_spread``, ``consequent``, ``solver_options``, ``output``.
-
-    Returns
-    -------
-    model : Type2FuzzyModel
-    """
-    n_samples, n_inputs = X.shape
-    p = n_inputs + 1
-    xi_spread = (
-        output_spread(memberships, model.covariances)  # Eq. (10)
-        if params["output_spread"]
-        else np.zeros(n_samples)
-    )
-    # Consequents are estimated on standardised inputs and mapped back.
-    mean, scale = standardization(X)
-    transform = _input_transform(mean, scale)
-    regressors = np.c_[np.ones(n_samples), (X - mean) / scale]
-    weights = (
-        memberships if sample_weight is None else memberships * sample_weight[:, None]
-    )
-    per_rule = {}
-    if constraints:
-        input_range = np.stack([X.min(axis=0), X.max(axis=0)])
-        per_rule = _constraint_rows(
-            constraints, n_inputs, model.n_rules, input_range, transform
-        )
-    if params["consequent"] == "local":
-        lower, upper = _local_coefficients(
-            regressors, weights, target, xi_spread, per_rule, params, p
-        )
-    else:
-        lower, upper = _global_coefficients(
-            model,
-            X,
-            regressors,
-            weights,
-            target,
-            xi_spread,
-            sample_weight,
-            per_rule,
-            params,
-            p,
-        )
-    return model._replace(
-        lower_coef=lower @ transform.T, upper_coef=upper @ transform.T
-    )
 
 
 def refit_consequents(estimator, X, y, *, constraints=None, sample_weight=None):
@@ -324,7 +106,8 @@ def refit_consequents(estimator, X, y, *, constraints=None, sample_weight=None):
     Keeps every output model's clusters, input norms and ``Δμ`` (so rule indices keep
     their meaning) and solves Eqs. (10)-(14) again on ``(X, y)`` with new
     constraints: Step C of the collision avoidance (Algorithm 3), or any other
-    re-identification under constraints without re-clustering.
+    re-identification under constraints without re-clustering. Solved, like
+    :meth:`Type2FuzzyRegressor.fit`, on the data standardised per column.
 
     Parameters
     ----------
@@ -347,7 +130,7 @@ def refit_consequents(estimator, X, y, *, constraints=None, sample_weight=None):
     X, y = validate_data(
         estimator,
         X,
-        y,
+        _numeric_targets(y),
         multi_output=True,
         y_numeric=True,
         dtype=np.float64,
@@ -365,149 +148,36 @@ def refit_consequents(estimator, X, y, *, constraints=None, sample_weight=None):
     refitted.constraints = constraints
     grouped = refitted._constraints_by_output()
     params = refitted._identification_params()
+    input_range = np.stack([X.min(axis=0), X.max(axis=0)])
     models = []
     with single_blas_thread():
-        for r, model in enumerate(estimator.models_):
-            data = np.c_[X, Y[:, r]]
-            distances = squared_norm_distances(data, model.centers, model.norm_matrices)
-            memberships = fuzzy_memberships(distances, model.fuzzifier)
+        for r, (model, units) in enumerate(
+            zip(estimator.models_, data_units(X, Y), strict=True)
+        ):
+            standard = to_standard_units(model, units)
+            Z = (X - units.x_mean) / units.x_scale
+            target = (Y[:, r] - units.y_mean) / units.y_scale
+            distances = squared_norm_distances(
+                np.c_[Z, target], standard.centers, standard.norm_matrices
+            )
+            lower, upper = fit_consequents(
+                standard,
+                Z,
+                target,
+                fuzzy_memberships(distances, model.fuzzifier),
+                sample_weight,
+                constraint_rows(grouped.get(r, []), model.n_rules, input_range, units),
+                {**params, "output": r},
+            )
             models.append(
-                _fit_consequents(
-                    model,
-                    X,
-                    Y[:, r],
-                    memberships,
-                    sample_weight,
-                    grouped.get(r, []),
-                    {**params, "output": r},
+                model._replace(
+                    lower_coef=coefficients_to_data_units(lower, units),
+                    upper_coef=coefficients_to_data_units(upper, units),
                 )
             )
     refitted.models_ = models
     refitted._stack = ModelStack(models)
     return refitted
-
-
-def _local_coefficients(regressors, weights, target, xi_spread, per_rule, params, p):
-    """Eqs. (11)-(12), or (13)-(14) for the constrained rules (paper's estimation)."""
-    lower = local_consequents(regressors, weights, target - xi_spread)
-    upper = local_consequents(regressors, weights, target + xi_spread)
-    rules = sorted(per_rule)
-    if not rules:
-        return lower, upper
-    problems = {}
-    for rule in rules:
-        (C_lo, d_lo), (C_up, d_up) = per_rule[rule]
-        P_lo, q_lo = _local_problem(regressors, weights[:, rule], target - xi_spread)
-        P_up, q_up = _local_problem(regressors, weights[:, rule], target + xi_spread)
-        # One block per coefficient vector: [a̲_l, ā_l], Eq. (13) and Eq. (14).
-        C = np.zeros((C_lo.shape[0] + C_up.shape[0], 2 * p))
-        C[: C_lo.shape[0], :p] = C_lo
-        C[C_lo.shape[0] :, p:] = C_up
-        problems[rule] = (
-            scipy.linalg.block_diag(P_lo, P_up),
-            np.concatenate([q_lo, q_up]),
-            C,
-            np.concatenate([d_lo, d_up]),
-        )
-    solution = _solve_rules(
-        problems, rules, 2 * p, params["solver_options"], params["output"]
-    )
-    for rule, x in solution.items():
-        lower[rule], upper[rule] = x[:p], x[p:]
-    return lower, upper
-
-
-def _global_coefficients(
-    model, X, regressors, weights, target, xi_spread, sample_weight, per_rule, params, p
-):
-    """Centres by least squares on the type-reduced output, spreads by Eq. (12).
-
-    Under constraints, a hierarchy of two programs: the centres ``a`` with the
-    constraints on ``a`` itself, then the spreads ``δ_l`` of the constrained rules,
-    closest to the local estimate of Eq. (12) such that ``a ± δ`` satisfy them
-    (``δ = 0`` is feasible once the centres are).
-    """
-    delta = local_consequents(regressors, weights, xi_spread)
-    _, lower_w, upper_w = type2_weights(model, X)
-    lower_design_t, upper_design_t = global_design(regressors, lower_w, upper_w)
-    centre, gram, rhs = global_consequents(
-        lower_design_t, upper_design_t, target, delta.ravel(), sample_weight
-    )
-    centre = centre.reshape(-1, p)
-    rules = sorted(per_rule)
-    if rules:
-        n_rules = centre.shape[0]
-        P, q = cholesky_objective(gram, rhs)
-        # Rows of the lower and upper coefficient vectors, both asked of the centre.
-        C_lo, d_lo = _stack_all(per_rule, n_rules, p, 0)
-        C_up, d_up = _stack_all(per_rule, n_rules, p, 1)
-        C, d, impossible = reduce_rows(
-            np.vstack([C_lo, C_up]), np.concatenate([d_lo, d_up])
-        )
-        x = None
-        if not impossible:
-            x = solve_constrained_lsq(
-                P,
-                q,
-                C,
-                d,
-                solver_options=params["solver_options"],
-                describe=f"output {params['output']} (centres of all rules)",
-            )
-        if x is None:
-            problems = {
-                r: (np.eye(p), np.zeros(p), *_rule_rows(per_rule, r, p)) for r in rules
-            }
-            bad = [
-                r
-                for r in rules
-                if _infeasible(
-                    problems[r], params["solver_options"], params["output"], r
-                )
-            ]
-            raise ValueError(
-                f"The constraints of output {params['output']} are infeasible for "
-                f"rule(s) {bad} (no local model satisfies them all)."
-            )
-        centre = x.reshape(-1, p)
-        problems = {}
-        for rule in rules:
-            (C_lo, d_lo), (C_up, d_up) = per_rule[rule]
-            P_s, q_s = _local_problem(regressors, weights[:, rule], xi_spread)
-            # a - δ satisfies C_lo, a + δ satisfies C_up: rows on δ.
-            C_rule = np.vstack([-C_lo, C_up])
-            d_rule = np.concatenate(
-                [d_lo - C_lo @ centre[rule], d_up - C_up @ centre[rule]]
-            )
-            problems[rule] = (P_s, q_s, C_rule, d_rule)
-        solution = _solve_rules(
-            problems, rules, p, params["solver_options"], params["output"]
-        )
-        for rule, x in solution.items():
-            delta[rule] = x
-    return centre - delta, centre + delta
-
-
-def _rule_rows(per_rule, rule, p):
-    """All rows of one rule (lower and upper) on its centre coefficients."""
-    (C_lo, d_lo), (C_up, d_up) = per_rule[rule]
-    return np.vstack([C_lo, C_up]).reshape(-1, p), np.concatenate([d_lo, d_up])
-
-
-def _stack_all(per_rule, n_rules, p, which):
-    """Rows of every constrained rule on the flattened coefficients of all rules."""
-    blocks_C, blocks_d = [], []
-    for rule, rows in per_rule.items():
-        C, d = rows[which]
-        if C.shape[0] == 0:
-            continue
-        full = np.zeros((C.shape[0], n_rules * p))
-        full[:, rule * p : (rule + 1) * p] = C
-        blocks_C.append(full)
-        blocks_d.append(d)
-    if not blocks_C:
-        return np.empty((0, n_rules * p)), np.empty(0)
-    return np.vstack(blocks_C), np.concatenate(blocks_d)
 
 
 class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
@@ -565,7 +235,10 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
     constraints : list of constraint objects or None, default=None
         Linear constraints on the local models (:class:`OutputBounds`,
         :class:`SlopeBounds`, :class:`LinearConstraint`), each naming its output.
-        Solved as the quadratic programs of Eqs. (13)-(14) with cvxpy and Clarabel.
+        Solved as the quadratic programs of Eqs. (13)-(14) with cvxpy and Clarabel;
+        equal lower and upper bounds are equalities. A rule whose lower and
+        upper constraints no single local model satisfies raises a ValueError
+        (its interval would be inverted).
     solver_options : dict or None, default=None
         Keyword arguments of ``cvxpy.Problem.solve`` for the constrained fits.
     max_iter : int, default=300
@@ -622,6 +295,15 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
     clusters on steep segments narrow, per-rule least squares with heavy-tailed
     fuzzy memberships over-smooth the trajectory, the clips of Eq. (9) make its
     velocity jump, and unsoftened memberships make it polygon-like.
+
+    The fit depends on the data, not on its units or the order of its rows: the
+    rows are put in a canonical order (by demonstration, then input, then
+    output) and every step runs on the data standardised per column, the model
+    being then stated in the data's units by an exact map. Changing the time
+    origin (1e5 s, a 1.7e9 s time stamp) or the units of the inputs or outputs
+    (x1e-3, x1e3) moves the reproduction by less than 1e-3 of its extent
+    (measured: at most 1e-6). Spreads whose square is not a normal float64
+    (about 1e-154 to 1e154) raise a ValueError.
 
     The reproduction is C∞ in the input for the default ``interval`` and a
     fuzzifier ``m <= 2``: the memberships of Eq. (15) contain ``D^(1/(m-1))``,
@@ -716,11 +398,12 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         y : array-like of shape (n_samples,) or (n_samples, n_outputs)
             Outputs ``ξ`` (positions, velocities, ...).
         groups : array-like of shape (n_samples,), default=None
-            Demonstration of each sample (the samples of a demonstration in order),
-            used by ``membership_spread="auto"`` (Eq. (8)).
+            Demonstration of each sample, used by ``membership_spread="auto"``
+            (Eq. (8)). The rows may come in any order: within a demonstration
+            the samples are aligned in the order of their inputs.
         sample_weight : array-like of shape (n_samples,), default=None
             Non-negative weights of the samples in the clustering and the least
-            squares.
+            squares; at least ``n_clusters`` of them positive.
 
         Returns
         -------
@@ -728,7 +411,12 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
             The fitted estimator.
         """
         X, y = validate_data(
-            self, X, y, multi_output=True, y_numeric=True, dtype=np.float64
+            self,
+            X,
+            _numeric_targets(y),
+            multi_output=True,
+            y_numeric=True,
+            dtype=np.float64,
         )
         n_samples = X.shape[0]
         if n_samples < self.n_clusters:
@@ -739,30 +427,25 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
             sample_weight = _check_sample_weight(
                 sample_weight, X, ensure_non_negative=True
             )
+            self._check_positive_weights(sample_weight)
         Y = y.reshape(n_samples, -1)
         self.n_outputs_ = Y.shape[1]
         self._single_output = y.ndim == 1
-        alignment = self._alignment(X, groups)
-        constraints = self._constraints_by_output()
-        seeds = check_random_state(self.random_state).randint(
-            np.iinfo(np.int32).max, size=self.n_outputs_
+        groups = self._check_groups(X, groups)
+        # The fit depends on the data, not on the order of its rows (the seeding of
+        # the clustering draws rows, and Eq. (8) aligns the rows of each group).
+        order = canonical_order(X, Y, groups, sample_weight)
+        X, Y = X[order], Y[order]
+        groups = None if groups is None else groups[order]
+        sample_weight = None if sample_weight is None else sample_weight[order]
+        alignment = (
+            demonstration_alignment(X, groups)
+            if self.membership_spread == "auto"
+            else None
         )
-        params = self._identification_params()
-        models, n_iter, converged = [], [], []
-        with single_blas_thread():
-            for r in range(self.n_outputs_):
-                model, gk = _fit_output(
-                    X,
-                    Y[:, r],
-                    alignment,
-                    sample_weight,
-                    constraints.get(r, []),
-                    {**params, "output": r},
-                    seeds[r],
-                )
-                models.append(model)
-                n_iter.append(gk.n_iter)
-                converged.append(gk.converged)
+        models, n_iter, converged, units = self._fit_models(
+            X, Y, alignment, sample_weight
+        )
         if not all(converged):
             warnings.warn(
                 f"The G-K clustering of output(s) "
@@ -773,22 +456,64 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
             )
         self.models_ = models
         self._stack = ModelStack(models)
+        self._input_units = (units.x_mean, units.x_scale)
+        self._derivative_stack = None
         self.membership_spread_ = np.array([m.membership_spread for m in models])
         self.n_iter_ = np.array(n_iter)
         return self
 
-    def _alignment(self, X, groups):
-        """Alignment labels of Eq. (8), or None when not needed."""
-        if groups is not None:
-            groups = np.asarray(groups)
-            if groups.shape != (X.shape[0],):
-                raise ValueError(
-                    f"groups must have shape ({X.shape[0]},) like X, got "
-                    f"{groups.shape}."
+    def _fit_models(self, X, Y, alignment, sample_weight):
+        """The model of every output, identified on standardised data and stated
+        in the data's units; the G-K iterations and convergence flags; the units
+        of the last output."""
+        constraints = self._constraints_by_output()
+        seeds = check_random_state(self.random_state).randint(
+            np.iinfo(np.int32).max, size=self.n_outputs_
+        )
+        params = self._identification_params()
+        input_range = np.stack([X.min(axis=0), X.max(axis=0)])
+        models, n_iter, converged = [], [], []
+        with single_blas_thread():
+            for r, units in enumerate(data_units(X, Y)):
+                model, gk = fit_output(
+                    (X - units.x_mean) / units.x_scale,
+                    (Y[:, r] - units.y_mean) / units.y_scale,
+                    alignment,
+                    sample_weight,
+                    constraint_rows(
+                        constraints.get(r, []), self.n_clusters, input_range, units
+                    ),
+                    {**params, "output": r},
+                    seeds[r],
                 )
-        if self.membership_spread != "auto":
+                models.append(to_data_units(model, units, self.antecedent))
+                n_iter.append(gk.n_iter)
+                converged.append(gk.converged)
+        return models, n_iter, converged, units
+
+    def _check_positive_weights(self, sample_weight):
+        n_positive = int(np.count_nonzero(sample_weight > 0))
+        if n_positive < self.n_clusters:
+            raise ValueError(
+                f"sample_weight has {n_positive} positive weight(s); the clustering "
+                f"needs at least n_clusters={self.n_clusters}."
+            )
+
+    @staticmethod
+    def _check_groups(X, groups):
+        """``groups`` as an array of shape (n_samples,), or None."""
+        if groups is None:
             return None
-        return demonstration_alignment(X, groups)
+        groups = np.asarray(groups)
+        if groups.shape != (X.shape[0],):
+            raise ValueError(
+                f"groups must have shape ({X.shape[0]},) like X, got {groups.shape}."
+            )
+        if groups.dtype.kind == "f" and not np.all(np.isfinite(groups)):
+            raise ValueError("groups must not contain NaN or infinity.")
+        if groups.dtype.kind == "O" and any(g is None for g in groups.tolist()):
+            raise ValueError("groups must not contain None.")
+        return groups
 
     def _constraints_by_output(self):
         """The constraints grouped by the output they name."""
@@ -799,7 +524,12 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
                     "constraints must be OutputBounds, SlopeBounds or "
                     f"LinearConstraint objects, got {type(constraint).__name__}."
                 )
-            output = int(constraint.output)
+            output = constraint.output
+            if isinstance(output, bool) or not isinstance(output, Integral):
+                raise TypeError(
+                    f"{type(constraint).__name__}: output must be an int, got "
+                    f"{output!r}."
+                )
             if not 0 <= output < self.n_outputs_:
                 raise ValueError(
                     f"A constraint names output {output}, but y has "
@@ -848,7 +578,9 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         """
         check_is_fitted(self)
         X = validate_data(self, X, dtype=np.float64, reset=False)
-        result = self._current_stack().predict(X, return_std)
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            result = self._current_stack().predict(X, return_std)
+        _check_finite_result(result if return_std else [result], X)
         if self._single_output:
             return (result[0][:, 0], result[1][:, 0]) if return_std else result[:, 0]
         return result
@@ -874,7 +606,38 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         """
         check_is_fitted(self)
         X = validate_data(self, X, dtype=np.float64, reset=False)
-        return self._current_stack().predict_derivatives(X, check_order(order))
+        order = check_order(order)
+        stack, (mean, scale) = self._standard_input_stack()
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            derivatives = stack.predict_derivatives((X - mean) / scale, order)
+        # d/ds = d/dz / σ: the chain rule through the standardisation.
+        if order > 0:
+            derivatives[1] = derivatives[1] / scale
+        if order > 1:
+            derivatives[2] = derivatives[2] / np.outer(scale, scale)
+        _check_finite_result(derivatives, X)
+        return derivatives
+
+    def _standard_input_stack(self):
+        """The models on standardised inputs, packed, and ``(mean, scale)``.
+
+        The derivatives are taken there: their terms (``1 / D²`` and the like)
+        would over- or underflow in the units of inputs far from 1 (1e-100 or 1e100
+        s) although the derivatives themselves fit in float64.
+        """
+        units = getattr(self, "_input_units", None)
+        if units is None:  # a model fitted before the standardisation existed
+            n_inputs = self.n_features_in_
+            units = (np.zeros(n_inputs), np.ones(n_inputs))
+        cached = getattr(self, "_derivative_stack", None)
+        models = tuple(self.models_)
+        if cached is None or not (
+            len(cached[0]) == len(models)
+            and all(a is b for a, b in zip(cached[0], models, strict=True))
+        ):
+            stack = ModelStack([inputs_to_standard(m, *units) for m in models])
+            cached = self._derivative_stack = (models, stack)
+        return cached[1], units
 
     def _current_stack(self):
         """The packed models (rebuilt if ``models_`` was replaced since fit)."""

@@ -13,7 +13,7 @@ from sklearn.preprocessing import StandardScaler
 from t2fmp_sklearn import Type2FuzzyRegressor
 from t2fmp_sklearn.cluster import fuzzy_memberships, squared_norm_distances
 from t2fmp_sklearn.datasets import make_letter_demos
-from t2fmp_sklearn.fuzzy import demonstration_alignment, type2_weights
+from t2fmp_sklearn.fuzzy import OutputBounds, demonstration_alignment, type2_weights
 from t2fmp_sklearn.fuzzy._model import global_design
 from t2fmp_sklearn.metrics import get_scorer, trajectory_error
 
@@ -120,9 +120,14 @@ def test_without_groups_identical_inputs_are_aligned(letter):
     np.testing.assert_array_equal(
         demonstration_alignment(X, None), demonstration_alignment(X, groups)
     )
-    a = Type2FuzzyRegressor(5, random_state=0).fit(X, y, groups=groups)
-    b = Type2FuzzyRegressor(5, random_state=0).fit(X, y)
-    np.testing.assert_allclose(a.membership_spread_, b.membership_spread_)
+    # Eq. (8) over the samples of equal time, on the memberships of the fit itself.
+    model = Type2FuzzyRegressor(5, random_state=0).fit(X, y)
+    for r, m in enumerate(model.models_):
+        mu = fuzzy_memberships(
+            squared_norm_distances(np.c_[X, y[:, r]], m.centers, m.norm_matrices), 2.0
+        ).reshape(6, 200, -1)
+        expected = np.mean((mu.max(axis=0) - mu.min(axis=0)) / 2, axis=0)
+        np.testing.assert_allclose(m.membership_spread, expected, atol=1e-8)
     jitter = X + np.random.default_rng(0).normal(0, 1e-6, X.shape)
     with pytest.warns(UserWarning, match="no input repeats"):
         c = Type2FuzzyRegressor(5, random_state=0).fit(jitter, y)
@@ -236,3 +241,144 @@ def test_pickle_clone_and_feature_names(letter):
     np.testing.assert_array_equal(restored.predict(frame), model.predict(frame))
     assert clone(model).get_params() == model.get_params()
     assert not hasattr(clone(model), "models_")
+
+
+def _shuffled(letter, seed, across):
+    """The letter's rows shuffled within each demonstration (and across them)."""
+    X, y, groups = letter
+    rng = np.random.default_rng(seed)
+    order = np.concatenate(
+        [rng.permutation(np.flatnonzero(groups == g)) for g in np.unique(groups)]
+    )
+    if across:
+        order = rng.permutation(order)
+    return X[order], y[order], groups[order]
+
+
+@pytest.mark.parametrize("across", [False, True])
+def test_fit_does_not_depend_on_the_row_order(letter, across):
+    X, y, groups = letter
+    reference = Type2FuzzyRegressor(6, random_state=0).fit(X, y, groups=groups)
+    for seed in range(3):
+        Xs, ys, gs = _shuffled(letter, seed, across)
+        model = Type2FuzzyRegressor(6, random_state=0).fit(Xs, ys, groups=gs)
+        np.testing.assert_allclose(
+            model.membership_spread_, reference.membership_spread_, atol=1e-12
+        )
+        np.testing.assert_allclose(
+            model.predict(_t()), reference.predict(_t()), rtol=0, atol=1e-9
+        )
+
+
+def test_alignment_follows_the_time_within_each_demonstration(letter):
+    X, _, groups = letter
+    Xs, _, gs = _shuffled(letter, 0, across=True)
+    alignment = demonstration_alignment(Xs, gs)
+    # The rank of each sample in its demonstration is the rank of its time.
+    np.testing.assert_array_equal(alignment, np.round(Xs[:, 0] / 0.01).astype(int))
+    np.testing.assert_array_equal(
+        demonstration_alignment(X, groups), np.tile(np.arange(200), 6)
+    )
+    twice = np.r_[X[:199, 0], X[198, 0]][:, None]  # a repeated time stamp
+    with pytest.warns(UserWarning, match="repeats a value of its first input"):
+        demonstration_alignment(twice, np.zeros(200))
+
+
+# Time origins of 1e5 s and 1.7e9 s (a Unix time stamp), milli- and kilo-units of
+# time and positions, and units far from 1 (where float64 still holds the squares).
+UNIT_CHANGES = {
+    "t + 1e5": (1.0, 1e5, 1.0, 0.0),
+    "t + 1.7e9": (1.0, 1.7e9, 1.0, 0.0),
+    "t x 1e-3": (1e-3, 0.0, 1.0, 0.0),
+    "t x 1e3": (1e3, 0.0, 1.0, 0.0),
+    "y x 1e-3": (1.0, 0.0, 1e-3, 0.0),
+    "y x 1e3": (1.0, 0.0, 1e3, 0.0),
+    "y + 1e6": (1.0, 0.0, 1.0, 1e6),
+    "t, y x 1e3": (1e3, 0.0, 1e3, 0.0),
+    "y x 1e-150": (1.0, 0.0, 1e-150, 0.0),
+    "t x 1e-150": (1e-150, 0.0, 1.0, 0.0),
+    "t, y x 1e150": (1e150, 0.0, 1e150, 0.0),
+}
+
+
+@pytest.mark.parametrize("consequent", ["global", "local"])
+@pytest.mark.parametrize("change", UNIT_CHANGES.values(), ids=UNIT_CHANGES.keys())
+def test_reproduction_does_not_depend_on_units_or_origin(letter, change, consequent):
+    X, y, groups = letter
+    t_unit, t_origin, y_unit, y_origin = change
+    extent = np.ptp(y, axis=0).max()
+    params = {"consequent": consequent, "random_state": 0}
+    reference = Type2FuzzyRegressor(6, **params).fit(X, y, groups=groups)
+    model = Type2FuzzyRegressor(6, **params).fit(
+        X * t_unit + t_origin, y * y_unit + y_origin, groups=groups
+    )
+    T = _t(400)
+    mean, std = model.predict(T * t_unit + t_origin, return_std=True)
+    expected, expected_std = reference.predict(T, return_std=True)
+    assert np.max(np.abs((mean - y_origin) / y_unit - expected)) <= 1e-3 * extent
+    np.testing.assert_allclose(std / y_unit, expected_std, rtol=1e-3)
+    velocity = model.predict_derivatives(T * t_unit + t_origin, order=1)[1]
+    expected_velocity = reference.predict_derivatives(T, order=1)[1]
+    np.testing.assert_allclose(
+        velocity * t_unit / y_unit,
+        expected_velocity,
+        atol=1e-3 * np.abs(expected_velocity).max(),
+    )
+
+
+def test_constraints_act_in_the_units_of_the_data(letter):
+    X, y, groups = letter
+    extent = np.ptp(y, axis=0).max()
+    metres = Type2FuzzyRegressor(
+        6, constraints=[OutputBounds(-2.0, 2.5, output=0)], random_state=0
+    ).fit(X, y, groups=groups)
+    millimetres = Type2FuzzyRegressor(
+        6, constraints=[OutputBounds(-2000.0, 2500.0, output=0)], random_state=0
+    ).fit(X + 1.7e9, 1000 * y, groups=groups)
+    T = _t(400)
+    in_metres = metres.predict(T)
+    assert in_metres[:, 0].min() >= -2.0 - 1e-6 and in_metres[:, 0].max() <= 2.5 + 1e-6
+    in_millimetres = millimetres.predict(T + 1.7e9)
+    assert np.max(np.abs(in_millimetres / 1000 - in_metres)) <= 1e-5 * extent
+
+
+@pytest.mark.parametrize(
+    ("t_unit", "y_unit", "match"),
+    [(1e300, 1.0, r"X column\(s\) \[0\]"), (1.0, 1e300, r"y column\(s\) \[0, 1\]")],
+)
+def test_units_beyond_float64_raise(letter, t_unit, y_unit, match):
+    X, y, groups = letter
+    with pytest.raises(ValueError, match=match + " have a spread"):
+        Type2FuzzyRegressor(4).fit(X * t_unit, y * y_unit, groups=groups)
+
+
+def test_inputs_too_far_for_float64_raise(letter):
+    X, y, groups = letter
+    model = Type2FuzzyRegressor(4, random_state=0).fit(X, y, groups=groups)
+    assert np.all(np.isfinite(model.predict([[1e10]])))
+    for method in (model.predict, model.predict_derivatives):
+        with pytest.raises(ValueError, match="squared distances of Eq. \\(15\\)"):
+            method([[1e200]])
+
+
+def test_unhelpful_inputs_get_messages_that_say_what_is_expected(letter):
+    X, y, groups = letter
+    words = np.where(y > 0, "up", "down")
+    with pytest.raises(ValueError, match="y must hold numbers"):
+        Type2FuzzyRegressor(4).fit(X, words, groups=groups)
+    with pytest.raises(ValueError, match="y must hold numbers"):
+        Type2FuzzyRegressor(4).fit(X, words.astype(object), groups=groups)
+    np.testing.assert_array_equal(  # numbers as strings are numbers
+        Type2FuzzyRegressor(4, random_state=0).fit(X, y.astype(str), groups).n_iter_,
+        Type2FuzzyRegressor(4, random_state=0).fit(X, y, groups).n_iter_,
+    )
+    weights = np.zeros(len(X))
+    weights[:3] = 1.0
+    with pytest.raises(ValueError, match="3 positive weight.*n_clusters=4"):
+        Type2FuzzyRegressor(4).fit(X, y, groups=groups, sample_weight=weights)
+    with pytest.raises(ValueError, match="groups must not contain NaN"):
+        Type2FuzzyRegressor(4).fit(X, y, groups=np.where(X[:, 0] > 1, np.nan, 0))
+    with pytest.raises(TypeError, match="OutputBounds: output must be an int"):
+        Type2FuzzyRegressor(4, constraints=[OutputBounds(0, 1, output=1.0)]).fit(
+            X, y, groups=groups
+        )

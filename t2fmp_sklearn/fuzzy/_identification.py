@@ -1,0 +1,747 @@
+"""Identification of one output model of the T2FMP, Algorithm 1 of [1].
+
+The steps, for the model of output ``r``:
+
+1. G-K clustering of ``d_r(k) = [s(k); ξ_r(k)]`` (Eqs. (4)-(7));
+2. membership spreads ``Δμ_l`` from the aligned demonstrations (Eq. (8));
+3. output spreads ``Δξ(k)`` (Eq. (10)) and the lower/upper data of Eq. (11);
+4. consequents by weighted least squares (Eq. (12)), or under linear constraints
+   (Eqs. (13)-(14), cvxpy + Clarabel).
+
+Units. Every step runs on standardised data, ``z = (s - m_s) / σ_s`` per input
+and ``w = (ξ_r - m_r) / σ_r`` (a :class:`DataUnits` per output), and the model is
+then stated in the units of the data by an exact map (:func:`to_data_units`): the
+memberships are ratios of distances, unchanged when every distance is scaled by
+one factor, and the coefficients map linearly. So the fit does not depend on the
+units or origin of the data (seconds or milliseconds, a time stamp of 1.7e9 s,
+metres or millimetres), and the ridge and solver tolerances act on numbers of
+order one.
+
+References
+----------
+.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
+   Imitation Learning", IEEE Transactions on Robotics.
+.. [2] R. Babuška, "Fuzzy Modeling for Control", Kluwer, 1998.
+"""
+
+import warnings
+from typing import NamedTuple
+
+import numpy as np
+import scipy.linalg
+
+from ..cluster._gk import check_representable, gustafson_kessel, standardization
+from ._constraints import _opposite_pairs, reduce_rows, solve_constrained_lsq
+from ._model import (
+    Type2FuzzyModel,
+    antecedent_norms,
+    cholesky_objective,
+    global_consequents,
+    global_design,
+    local_consequents,
+    membership_softening,
+    membership_spread,
+    output_spread,
+    type2_weights,
+)
+
+
+class DataUnits(NamedTuple):
+    """Origin and unit of the inputs and of one output: ``z = (s - x_mean) /
+    x_scale``, ``w = (ξ - y_mean) / y_scale``.
+
+    Attributes
+    ----------
+    x_mean, x_scale : ndarray of shape (n_inputs,)
+    y_mean, y_scale : float
+    """
+
+    x_mean: np.ndarray
+    x_scale: np.ndarray
+    y_mean: float
+    y_scale: float
+
+
+def data_units(X, Y):
+    """The :class:`DataUnits` of every output column, after a representability check.
+
+    Parameters
+    ----------
+    X : ndarray of shape (n_samples, n_inputs)
+    Y : ndarray of shape (n_samples, n_outputs)
+
+    Returns
+    -------
+    units : list of DataUnits
+        One per output.
+
+    Raises
+    ------
+    ValueError
+        If the spread of a column of ``X`` or ``Y`` has no normal float64 square
+        (:func:`~t2fmp_sklearn.cluster._gk.check_representable`).
+    """
+    x_mean, x_scale = standardization(X)
+    y_mean, y_scale = standardization(Y)
+    check_representable(x_scale, "X")
+    check_representable(y_scale, "y")
+    return [
+        DataUnits(x_mean, x_scale, float(m), float(s))
+        for m, s in zip(y_mean, y_scale, strict=True)
+    ]
+
+
+def _input_transform(mean, scale):
+    """``T`` with ``a_original = T a_standardised`` for ``a = [a_0, a_1..a_I]``."""
+    n_inputs = mean.size
+    T = np.zeros((n_inputs + 1, n_inputs + 1))
+    T[0, 0] = 1.0
+    T[0, 1:] = -mean / scale
+    T[1:, 1:] = np.diag(1.0 / scale)
+    return T
+
+
+def _log_gain(scale):
+    """``log det(S)^(2/d)`` of the diagonal ``S = diag(scale)``, overflow-free."""
+    return 2.0 * float(np.mean(np.log(scale)))
+
+
+def coefficients_to_data_units(coef, units):
+    """Coefficients ``[a_0, a_1..a_I]`` on ``z`` and ``w`` in the data's units.
+
+    Parameters
+    ----------
+    coef : ndarray of shape (n_rules, n_inputs + 1)
+    units : DataUnits
+
+    Returns
+    -------
+    coef : ndarray of shape (n_rules, n_inputs + 1)
+    """
+    mapped = units.y_scale * (coef @ _input_transform(units.x_mean, units.x_scale).T)
+    mapped[:, 0] += units.y_mean
+    return mapped
+
+
+def to_data_units(model, units, antecedent):
+    """A model identified on standardised data, stated in the data's units.
+
+    With ``S = diag(σ_s, σ_r)`` and ``m = [m_s; m_r]``: centres ``m + S c``,
+    covariances ``S F S``, norm matrices ``det(S)^(2/d) S⁻¹ A S⁻¹`` (so that
+    ``det A = ρ`` still, Eq. (6)), and the input norms ``Â`` and softenings ``δ``
+    scaled by the gain their definition implies (``det(S)^(2/d)`` for
+    ``antecedent="paper"``, ``det(S_s)^(2/I)`` for the marginal norm): every
+    squared input distance of Eq. (15) then scales by one factor, which the
+    memberships do not see.
+
+    Parameters
+    ----------
+    model : Type2FuzzyModel
+        Identified on ``z`` and ``w``.
+    units : DataUnits
+    antecedent : {"marginal", "paper"}
+
+    Returns
+    -------
+    model : Type2FuzzyModel
+
+    Raises
+    ------
+    ValueError
+        If the mapped model does not fit in float64.
+    """
+    shift = np.append(units.x_mean, units.y_mean)
+    scale = np.append(units.x_scale, units.y_scale)
+    outer = np.outer(scale, scale)
+    joint = _log_gain(scale)
+    inputs = joint if antecedent == "paper" else _log_gain(units.x_scale)
+    with np.errstate(over="ignore", under="ignore"):
+        mapped = model._replace(
+            centers=shift + model.centers * scale,
+            covariances=model.covariances * outer,
+            norm_matrices=model.norm_matrices * (np.exp(joint) / outer),
+            input_norms=model.input_norms
+            * (np.exp(inputs) / outer[:-1, :-1]),
+            softening=None
+            if model.softening is None
+            else model.softening * np.exp(inputs),
+            lower_coef=coefficients_to_data_units(model.lower_coef, units),
+            upper_coef=coefficients_to_data_units(model.upper_coef, units),
+        )
+    arrays = [np.asarray(v) for v in mapped if isinstance(v, np.ndarray)]
+    if not all(np.all(np.isfinite(a)) for a in arrays):
+        raise ValueError(
+            "The fitted model does not fit in float64 in the units of the data "
+            "(an overflow when mapping it back from standardised units); express "
+            "X and y in other units."
+        )
+    return mapped
+
+
+def to_standard_units(model, units):
+    """The antecedents of a model in the data's units, on standardised data.
+
+    The inverse map of :func:`to_data_units` for the centres, covariances and norms
+    (with the marginal gain for the input norms and softenings, which leaves the
+    memberships of Eq. (15) unchanged whatever norm the model uses); the
+    coefficients are kept as they are.
+
+    Parameters
+    ----------
+    model : Type2FuzzyModel
+    units : DataUnits
+
+    Returns
+    -------
+    model : Type2FuzzyModel
+    """
+    shift = np.append(units.x_mean, units.y_mean)
+    scale = np.append(units.x_scale, units.y_scale)
+    outer = np.outer(scale, scale)
+    inputs = np.exp(-_log_gain(units.x_scale))
+    return model._replace(
+        centers=(model.centers - shift) / scale,
+        covariances=model.covariances / outer,
+        norm_matrices=model.norm_matrices * (outer * np.exp(-_log_gain(scale))),
+        input_norms=model.input_norms * (outer[:-1, :-1] * inputs),
+        softening=None if model.softening is None else model.softening * inputs,
+    )
+
+
+def inputs_to_standard(model, x_mean, x_scale):
+    """The same model on standardised inputs ``z = (s - x_mean) / x_scale``.
+
+    Its reproduction at ``z`` equals the model's at ``s`` (outputs in the data's
+    units): centres' inputs ``(c_s - m) / σ``, coefficients ``b_0 = a_0 + a_s · m``,
+    ``b_i = a_i σ_i``, and input norms ``S Â S`` and softenings scaled by
+    ``det(S)^(-2/I)``, which leaves the memberships of Eq. (15) unchanged and keeps
+    the distances of order one. Derivatives in ``z`` are those in ``s`` times
+    ``σ`` (:meth:`Type2FuzzyRegressor.predict_derivatives`).
+
+    Parameters
+    ----------
+    model : Type2FuzzyModel
+    x_mean, x_scale : ndarray of shape (n_inputs,)
+
+    Returns
+    -------
+    model : Type2FuzzyModel
+    """
+    n_inputs = x_mean.size
+    gain = np.exp(-_log_gain(x_scale))
+    inverse = np.zeros((n_inputs + 1, n_inputs + 1))  # b = T⁻¹ a
+    inverse[0, 0] = 1.0
+    inverse[0, 1:] = x_mean
+    inverse[1:, 1:] = np.diag(x_scale)
+    centers = model.centers.copy()
+    centers[:, :n_inputs] = (centers[:, :n_inputs] - x_mean) / x_scale
+    return model._replace(
+        centers=centers,
+        input_norms=model.input_norms * (np.outer(x_scale, x_scale) * gain),
+        softening=None if model.softening is None else model.softening * gain,
+        lower_coef=model.lower_coef @ inverse.T,
+        upper_coef=model.upper_coef @ inverse.T,
+    )
+
+
+def demonstration_alignment(X, groups):
+    """Alignment labels for Eq. (8): the position of each sample in its demonstration.
+
+    Parameters
+    ----------
+    X : ndarray of shape (n_samples, n_inputs)
+        Inputs. Within a demonstration the samples are ordered by their inputs
+        (by the first input, the time, then by the next ones), so that the rows
+        may come in any order.
+    groups : array-like of shape (n_samples,) or None
+        Demonstration of each sample. All demonstrations must have the same
+        length. Without groups, samples with identical inputs are taken as
+        aligned (the points of different demonstrations at the same time stamp).
+
+    Returns
+    -------
+    alignment : ndarray of shape (n_samples,) of int
+
+    Warns
+    -----
+    UserWarning
+        Without groups, when no input repeats (``Δμ`` is then 0); with groups,
+        when a demonstration repeats a value of its first input, so that its
+        order along the trajectory is ambiguous.
+    """
+    if groups is None:
+        alignment = np.unique(X, axis=0, return_inverse=True)[1].ravel()
+        if np.bincount(alignment).max() < 2:
+            warnings.warn(
+                "membership_spread='auto' without groups aligns samples with "
+                "identical inputs, and no input repeats: the membership spread is 0 "
+                "(type-1 memberships). Pass groups=... to fit.",
+                UserWarning,
+                stacklevel=5,
+            )
+        return alignment
+    _, inverse, counts = np.unique(groups, return_inverse=True, return_counts=True)
+    inverse = inverse.ravel()
+    if np.unique(counts).size > 1:
+        raise ValueError(
+            "membership_spread='auto' needs demonstrations of equal length to align "
+            f"them (Eq. (8)); found lengths {sorted(set(counts.tolist()))}. Resample "
+            "the demonstrations or set membership_spread to a number."
+        )
+    # Rank of each sample within its group, in the order of its inputs.
+    order = np.lexsort((*X.T[::-1], inverse))
+    sorted_first = X[order, 0]
+    if np.any((np.diff(sorted_first) == 0) & (np.diff(inverse[order]) == 0)):
+        warnings.warn(
+            "A demonstration repeats a value of its first input (the time): Eq. (8) "
+            "aligns its samples in the order of the other inputs, which may not be "
+            "their order along the trajectory.",
+            UserWarning,
+            stacklevel=5,
+        )
+    rank = np.empty(len(inverse), dtype=int)
+    rank[order] = np.arange(len(inverse)) - np.repeat(
+        np.cumsum(counts) - counts, counts
+    )
+    return rank
+
+
+def canonical_order(X, Y, groups=None, sample_weight=None):
+    """A row order that depends on the data only, not on how the rows came.
+
+    Rows sorted by demonstration (in the sorted order of the labels of
+    ``groups``), then by their inputs (the first input, then the next ones), their
+    outputs and weights. Demonstrations stacked one after the other in time order,
+    as the loaders and generators give them, are already in this order.
+
+    Parameters
+    ----------
+    X : ndarray of shape (n_samples, n_inputs)
+    Y : ndarray of shape (n_samples, n_outputs)
+    groups : ndarray of shape (n_samples,), default=None
+    sample_weight : ndarray of shape (n_samples,), default=None
+
+    Returns
+    -------
+    order : ndarray of shape (n_samples,) of int
+    """
+    keys = [] if sample_weight is None else [sample_weight]
+    keys += [*Y.T[::-1], *X.T[::-1]]
+    if groups is not None:
+        keys.append(np.unique(groups, return_inverse=True)[1].ravel())
+    return np.lexsort(keys)
+
+
+def constraint_rows(constraints, n_rules, input_range, units):
+    """Per-rule rows ``((C_lower, d_lower), (C_upper, d_upper))`` on standardised
+    coefficients.
+
+    A constraint states rows ``C a >= d`` on the coefficients ``a`` in the data's
+    units; with ``a = σ_r T b + m_r e_0`` (``b`` the coefficients on ``z`` and
+    ``w``) they read ``σ_r C T b >= d - m_r C e_0``.
+
+    Parameters
+    ----------
+    constraints : list of constraint objects
+    n_rules : int
+    input_range : ndarray of shape (2, n_inputs)
+        The training input box, in the data's units.
+    units : DataUnits
+
+    Returns
+    -------
+    per_rule : dict
+        Rule index -> rows of its lower and upper coefficient vectors.
+    """
+    n_inputs = units.x_mean.size
+    p = n_inputs + 1
+    transform = units.y_scale * _input_transform(units.x_mean, units.x_scale)
+    empty = (np.empty((0, p)), np.empty(0))
+    per_rule = {}
+    for constraint in constraints:
+        rules, C, d, bound = constraint.rows(n_inputs, n_rules, input_range)
+        if C.shape[0] == 0:  # no bound on either side: the rules stay unconstrained
+            continue
+        C, d = C @ transform, d - units.y_mean * C[:, 0]
+        for rule in rules.tolist():
+            lower, upper = per_rule.get(rule, (empty, empty))
+            if bound in ("lower", "both"):
+                lower = (np.vstack([lower[0], C]), np.concatenate([lower[1], d]))
+            if bound in ("upper", "both"):
+                upper = (np.vstack([upper[0], C]), np.concatenate([upper[1], d]))
+            per_rule[rule] = (lower, upper)
+    return per_rule
+
+
+def fit_output(Z, target, alignment, sample_weight, per_rule, params, seed):
+    """Identify the type-2 fuzzy model of one output on standardised data.
+
+    Parameters
+    ----------
+    Z : ndarray of shape (n_samples, n_inputs)
+        Standardised inputs.
+    target : ndarray of shape (n_samples,)
+        Standardised output.
+    alignment : ndarray of shape (n_samples,) or None
+        Labels of Eq. (8) (None for a fixed ``membership_spread``).
+    sample_weight : ndarray of shape (n_samples,) or None
+    per_rule : dict
+        Constraint rows of the constrained rules (:func:`constraint_rows`, for
+        ``n_clusters`` rules).
+    params : dict
+        The estimator's identification parameters and ``output``.
+    seed : int
+
+    Returns
+    -------
+    model : Type2FuzzyModel
+        In standardised units.
+    gk : GKResult
+        The antecedent clustering (iterations, convergence).
+    """
+    n_inputs = Z.shape[1]
+    p = n_inputs + 1
+    gk = gustafson_kessel(
+        np.c_[Z, target],
+        params["n_clusters"],
+        fuzzifier=params["fuzzifier"],
+        max_iter=params["max_iter"],
+        tol=params["tol"],
+        init=params["init"],
+        n_init=params["n_init"],
+        covariance_blend=params["covariance_blend"],
+        max_condition=params["max_condition"],
+        accelerate=params["accelerate"],
+        sample_weight=sample_weight,
+        random_state=seed,
+    )
+    n_rules = gk.centers.shape[0]
+    memberships = gk.memberships  # (n_samples, n_rules), Eq. (5) on d_r(k)
+    if params["membership_spread"] == "auto":
+        spread = membership_spread(memberships, alignment)  # Eq. (8)
+    else:
+        spread = np.full(n_rules, float(params["membership_spread"]))
+    antecedents = Type2FuzzyModel(
+        centers=gk.centers,
+        covariances=gk.covariances,
+        norm_matrices=gk.norm_matrices,
+        input_norms=antecedent_norms(
+            gk.covariances, gk.norm_matrices, n_inputs, params["antecedent"]
+        ),
+        membership_spread=spread,
+        lower_coef=np.zeros((n_rules, p)),
+        upper_coef=np.zeros((n_rules, p)),
+        pinned=np.zeros(n_rules, dtype=bool),
+        fuzzifier=params["fuzzifier"],
+        interval=params["interval"],
+        softening=None,
+    )
+    antecedents = antecedents._replace(
+        softening=membership_softening(antecedents, params["softening"])
+    )
+    lower, upper = fit_consequents(
+        antecedents,
+        Z,
+        target,
+        memberships,
+        sample_weight,
+        per_rule,
+        params,
+    )
+    return antecedents._replace(lower_coef=lower, upper_coef=upper), gk
+
+
+def fit_consequents(model, Z, target, memberships, sample_weight, per_rule, params):
+    """The consequents of one output model on given antecedents, Eqs. (10)-(14).
+
+    Parameters
+    ----------
+    model : Type2FuzzyModel
+        Antecedents (clusters, input norms, ``Δμ``) in standardised units.
+    Z : ndarray of shape (n_samples, n_inputs)
+        Standardised inputs.
+    target : ndarray of shape (n_samples,)
+        Standardised output.
+    memberships : ndarray of shape (n_samples, n_rules)
+        Type-1 memberships of the training data ``[s; ξ_r]`` (Eq. (5)).
+    sample_weight : ndarray of shape (n_samples,) or None
+    per_rule : dict
+        Constraint rows of the constrained rules (:func:`constraint_rows`).
+    params : dict
+        ``output_spread``, ``consequent``, ``solver_options``, ``output``.
+
+    Returns
+    -------
+    lower_coef, upper_coef : ndarray of shape (n_rules, n_inputs + 1)
+        On standardised inputs and output.
+    """
+    n_samples, n_inputs = Z.shape
+    p = n_inputs + 1
+    xi_spread = (
+        output_spread(memberships, model.covariances)  # Eq. (10)
+        if params["output_spread"]
+        else np.zeros(n_samples)
+    )
+    regressors = np.c_[np.ones(n_samples), Z]
+    weights = (
+        memberships if sample_weight is None else memberships * sample_weight[:, None]
+    )
+    if params["consequent"] == "local":
+        return _local_coefficients(
+            regressors, weights, target, xi_spread, per_rule, params, p
+        )
+    return _global_coefficients(
+        model,
+        Z,
+        regressors,
+        weights,
+        target,
+        xi_spread,
+        sample_weight,
+        per_rule,
+        params,
+        p,
+    )
+
+
+def _solve_jointly(problems, rules, p, solver_options, output):
+    """Solve block-separable rule problems as one; None if infeasible.
+
+    ``problems`` maps rule -> (P, q, C, d). Returns rule -> solution.
+    """
+    n = len(rules) * p
+    P = scipy.linalg.block_diag(*(problems[r][0] for r in rules))
+    q = np.concatenate([problems[r][1] for r in rules])
+    C_parts, d_parts = [], []
+    for position, rule in enumerate(rules):
+        C, d = problems[rule][2], problems[rule][3]
+        full = np.zeros((C.shape[0], n))
+        full[:, position * p : (position + 1) * p] = C
+        C_parts.append(full)
+        d_parts.append(d)
+    x = solve_constrained_lsq(
+        P,
+        q,
+        np.vstack(C_parts),
+        np.concatenate(d_parts),
+        solver_options=solver_options,
+        describe=f"output {output}, rules {list(rules)}",
+    )
+    if x is None:
+        return None
+    return {rule: x[i * p : (i + 1) * p] for i, rule in enumerate(rules)}
+
+
+def _infeasible_rules(problems, rules, solver_options, output):
+    """The rules whose own constrained problem has no solution."""
+    bad = []
+    for rule in rules:
+        P, q, C, d = problems[rule]
+        describe = f"output {output}, rule {rule}"
+        if reduce_rows(C, d)[2] or (
+            solve_constrained_lsq(
+                P, q, C, d, solver_options=solver_options, describe=describe
+            )
+            is None
+        ):
+            bad.append(rule)
+    return bad
+
+
+def _solve_rules(problems, rules, p, solver_options, output):
+    """:func:`_solve_jointly`, raising a ValueError that names the infeasible rules."""
+    solution = _solve_jointly(problems, rules, p, solver_options, output)
+    if solution is None:
+        bad = _infeasible_rules(problems, rules, solver_options, output)
+        raise ValueError(
+            f"The constraints of output {output} are infeasible for rule(s) {bad} "
+            "(no local model satisfies them all)."
+        )
+    return solution
+
+
+def _feasibility_problems(per_rule, rules, p):
+    """``min ‖a‖²`` under every row of both bounds, per rule: whether some single
+    local model satisfies all of a rule's constraints."""
+    return {r: (np.eye(p), np.zeros(p), *_rule_rows(per_rule, r, p)) for r in rules}
+
+
+def _check_consistent(per_rule, rules, p, solver_options, output):
+    """Raise if some rule's lower and upper rows admit no common local model.
+
+    A lower bound above an upper one (``a̲ · [1; s] >= 5`` and ``ā · [1; s] <= 0``)
+    would invert the interval of the rule's output: the rows on ``a̲`` and on
+    ``ā`` must be satisfiable together, as the centre of ``consequent="global"``
+    satisfies them. Only rules whose lower and upper rows differ are solved.
+    """
+    mixed = [
+        r
+        for r in rules
+        if not all(
+            np.array_equal(a, b)
+            for a, b in zip(per_rule[r][0], per_rule[r][1], strict=True)
+        )
+    ]
+    if not mixed:
+        return
+    problems = _feasibility_problems(per_rule, mixed, p)
+    if _solve_jointly(problems, mixed, p, solver_options, output) is None:
+        bad = _infeasible_rules(problems, mixed, solver_options, output)
+        raise ValueError(
+            f"The lower and upper constraints of output {output} contradict each "
+            f"other for rule(s) {bad}: no local model satisfies both, so the "
+            "interval of the rule's output would be inverted."
+        )
+
+
+def _local_problem(regressors, weights, target):
+    """``(P, q)`` of ``½‖W^(1/2)(S a - ξ)‖²`` for one rule."""
+    gram = (regressors * weights[:, None]).T @ regressors
+    rhs = regressors.T @ (weights * target)
+    return cholesky_objective(gram, rhs)
+
+
+def _local_coefficients(regressors, weights, target, xi_spread, per_rule, params, p):
+    """Eqs. (11)-(12), or (13)-(14) for the constrained rules (paper's estimation)."""
+    lower = local_consequents(regressors, weights, target - xi_spread)
+    upper = local_consequents(regressors, weights, target + xi_spread)
+    rules = sorted(per_rule)
+    if not rules:
+        return lower, upper
+    _check_consistent(per_rule, rules, p, params["solver_options"], params["output"])
+    problems = {}
+    for rule in rules:
+        (C_lo, d_lo), (C_up, d_up) = per_rule[rule]
+        P_lo, q_lo = _local_problem(regressors, weights[:, rule], target - xi_spread)
+        P_up, q_up = _local_problem(regressors, weights[:, rule], target + xi_spread)
+        # One block per coefficient vector: [a̲_l, ā_l], Eq. (13) and Eq. (14).
+        C = np.zeros((C_lo.shape[0] + C_up.shape[0], 2 * p))
+        C[: C_lo.shape[0], :p] = C_lo
+        C[C_lo.shape[0] :, p:] = C_up
+        problems[rule] = (
+            scipy.linalg.block_diag(P_lo, P_up),
+            np.concatenate([q_lo, q_up]),
+            C,
+            np.concatenate([d_lo, d_up]),
+        )
+    solution = _solve_rules(
+        problems, rules, 2 * p, params["solver_options"], params["output"]
+    )
+    for rule, x in solution.items():
+        lower[rule], upper[rule] = x[:p], x[p:]
+    return lower, upper
+
+
+def _global_coefficients(
+    model, Z, regressors, weights, target, xi_spread, sample_weight, per_rule, params, p
+):
+    """Centres by least squares on the type-reduced output, spreads by Eq. (12).
+
+    Under constraints, a hierarchy of two programs: the centres ``a`` with the
+    constraints on ``a`` itself, then the spreads ``δ_l`` of the constrained rules,
+    closest to the local estimate of Eq. (12) such that ``a ± δ`` satisfy them
+    (``δ = 0`` is feasible once the centres are).
+    """
+    delta = local_consequents(regressors, weights, xi_spread)
+    _, lower_w, upper_w = type2_weights(model, Z)
+    lower_design_t, upper_design_t = global_design(regressors, lower_w, upper_w)
+    centre, gram, rhs = global_consequents(
+        lower_design_t, upper_design_t, target, delta.ravel(), sample_weight
+    )
+    centre = centre.reshape(-1, p)
+    rules = sorted(per_rule)
+    if not rules:
+        return centre - delta, centre + delta
+    centre = _constrained_centres(gram, rhs, per_rule, rules, centre.shape[0], params)
+    problems = {
+        rule: (
+            *_local_problem(regressors, weights[:, rule], xi_spread),
+            *_spread_rows(per_rule[rule], centre[rule]),
+        )
+        for rule in rules
+    }
+    solution = _solve_rules(
+        problems, rules, p, params["solver_options"], params["output"]
+    )
+    for rule, x in solution.items():
+        delta[rule] = x
+    return centre - delta, centre + delta
+
+
+def _constrained_centres(gram, rhs, per_rule, rules, n_rules, params):
+    """The centre coefficients of all rules under every row of both bounds."""
+    p = per_rule[rules[0]][0][0].shape[1]
+    P, q = cholesky_objective(gram, rhs)
+    # Rows of the lower and upper coefficient vectors, both asked of the centre.
+    C_lo, d_lo = _stack_all(per_rule, n_rules, p, 0)
+    C_up, d_up = _stack_all(per_rule, n_rules, p, 1)
+    x = solve_constrained_lsq(
+        P,
+        q,
+        np.vstack([C_lo, C_up]),
+        np.concatenate([d_lo, d_up]),
+        solver_options=params["solver_options"],
+        describe=f"output {params['output']} (centres of all rules)",
+    )
+    if x is None:
+        problems = _feasibility_problems(per_rule, rules, p)
+        bad = _infeasible_rules(
+            problems, rules, params["solver_options"], params["output"]
+        )
+        raise ValueError(
+            f"The constraints of output {params['output']} are infeasible for "
+            f"rule(s) {bad} (no local model satisfies them all, or the lower and "
+            "upper constraints of a rule contradict each other)."
+        )
+    return x.reshape(-1, p)
+
+
+def _spread_rows(rows, centre):
+    """Rows on ``δ`` such that ``a - δ`` and ``a + δ`` satisfy a rule's rows.
+
+    ``C_lo (a - δ) >= d_lo`` and ``C_up (a + δ) >= d_up``. The centre ``a`` meets
+    its rows only to the solver's tolerance, so each right-hand side is capped at
+    zero: ``δ = 0`` stays feasible, and an equality (two opposite rows with no
+    room between them) stays an equality ``c δ = 0``.
+    """
+    (C_lo, d_lo), (C_up, d_up) = rows
+    C = np.vstack([-C_lo, C_up])
+    d = np.concatenate([d_lo - C_lo @ centre, d_up - C_up @ centre])
+    np.minimum(d, 0.0, out=d)
+    # The two rows of an equality c x = f have slacks of opposite sign: both zero.
+    C_red, d_red, _ = reduce_rows(C, d)
+    return C_red, _zero_tight_pairs(C_red, d_red)
+
+
+def _zero_tight_pairs(C, d):
+    """Set both right-hand sides of opposite rows whose slab is nearly empty to 0."""
+    if C.shape[0] == 0:
+        return d
+    row, partner = _opposite_pairs(C)
+    width = -(d[row] + d[partner])  # c x in [d_row, -d_partner]
+    tight = width <= 1e-6 * (1.0 + np.abs(d[row]) + np.abs(d[partner]))
+    d = d.copy()
+    d[row[tight]] = d[partner[tight]] = 0.0
+    return d
+
+
+def _rule_rows(per_rule, rule, p):
+    """All rows of one rule (lower and upper) on its centre coefficients."""
+    (C_lo, d_lo), (C_up, d_up) = per_rule[rule]
+    return np.vstack([C_lo, C_up]).reshape(-1, p), np.concatenate([d_lo, d_up])
+
+
+def _stack_all(per_rule, n_rules, p, which):
+    """Rows of every constrained rule on the flattened coefficients of all rules."""
+    blocks_C, blocks_d = [], []
+    for rule, rows in per_rule.items():
+        C, d = rows[which]
+        if C.shape[0] == 0:
+            continue
+        full = np.zeros((C.shape[0], n_rules * p))
+        full[:, rule * p : (rule + 1) * p] = C
+        blocks_C.append(full)
+        blocks_d.append(d)
+    if not blocks_C:
+        return np.empty((0, n_rules * p)), np.empty(0)
+    return np.vstack(blocks_C), np.concatenate(blocks_d)
