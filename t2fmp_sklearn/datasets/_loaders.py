@@ -5,6 +5,10 @@ sample, ``X`` the inputs (time), ``y`` the outputs (positions, velocities, ...),
 ``groups`` the integer id of the demonstration each row belongs to, with the rows of
 a demonstration contiguous and in time order. Point clouds come back as one row per
 point.
+
+Real data sets are read where they lie: a relative file name that does not exist
+from the working directory is looked up in the folder named by the environment
+variable ``T2FMP_DATA_DIR``.
 """
 
 import os
@@ -20,6 +24,61 @@ from sklearn.utils._param_validation import Interval, validate_params
 
 # Sampling period of the PbDlib 2Dletters files, which store no time.
 _DEFAULT_DT = 0.01
+
+#: Environment variable naming the folder of the real data sets.
+DATA_DIR_VARIABLE = "T2FMP_DATA_DIR"
+
+
+def _data_dir():
+    """``$T2FMP_DATA_DIR`` as a folder, None if unset; an error if not a folder."""
+    value = os.environ.get(DATA_DIR_VARIABLE)
+    if not value:
+        return None
+    folder = Path(value).expanduser()
+    if not folder.is_dir():
+        raise FileNotFoundError(
+            f"{DATA_DIR_VARIABLE}={value!r} is not a directory (it names the folder "
+            "of the data sets, e.g. the one holding 2Dletters/)."
+        )
+    return folder
+
+
+def _resolve(path, what, letter_folder=None):
+    """The file a user named: the path itself, else relative to the data folder.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    what : str
+        The kind of file, for the error message.
+    letter_folder : str or None
+        For demonstrations, ``"2Dletters"``: a bare capital letter ``"G"`` names
+        ``2Dletters/G.mat`` of the data folder.
+
+    Returns
+    -------
+    path : pathlib.Path
+        An existing file.
+    """
+    given = Path(path).expanduser()
+    if given.is_file():
+        return given
+    tried = [str(given)]
+    folder = None if given.is_absolute() else _data_dir()
+    if folder is not None:
+        candidates = [folder / given]
+        name = str(path)
+        if letter_folder and len(name) == 1 and "A" <= name <= "Z":
+            candidates.append(folder / letter_folder / f"{name}.mat")
+        for candidate in candidates:
+            if candidate.is_file():
+                return candidate
+            tried.append(str(candidate))
+    hint = "" if folder is not None or given.is_absolute() else (
+        f" (a relative name is also looked up in ${DATA_DIR_VARIABLE}, which is "
+        "not set)"
+    )
+    raise FileNotFoundError(f"No such {what} file: {' or '.join(tried)}{hint}.")
 
 
 def _check_finite(values, what, source):
@@ -295,7 +354,10 @@ def load_demonstrations(
     Parameters
     ----------
     path_or_frame : str, os.PathLike or pandas.DataFrame
-        A ``.mat`` or ``.csv`` file, or a table.
+        A ``.mat`` or ``.csv`` file, or a table. A relative path that does not
+        exist from the working directory is looked up in the folder named by the
+        environment variable ``T2FMP_DATA_DIR`` (``"2Dletters/G.mat"``), and a
+        bare capital letter (``"G"``) names ``2Dletters/G.mat`` there.
     fields : tuple of str, default=("pos",)
         MAT-files only: struct fields that become output columns, stacked in this
         order; ``("pos", "vel")`` gives 4 columns for planar data.
@@ -326,7 +388,8 @@ def load_demonstrations(
     Raises
     ------
     FileNotFoundError
-        If the path does not exist.
+        If the file is found neither as given nor in ``$T2FMP_DATA_DIR``, or if
+        ``T2FMP_DATA_DIR`` names no directory.
     ValueError
         If the file is malformed (no ``demos`` variable, missing struct fields,
         inconsistent shapes, non-finite values, an empty table) or its extension
@@ -353,9 +416,7 @@ def load_demonstrations(
         return _demos_from_table(
             path_or_frame, "DataFrame", dt, demo_column, input_columns, output_columns
         )
-    path = Path(path_or_frame).expanduser()
-    if not path.is_file():
-        raise FileNotFoundError(f"No such demonstration file: '{path}'.")
+    path = _resolve(path_or_frame, "demonstration", letter_folder="2Dletters")
     suffix = path.suffix.lower()
     if suffix == ".mat":
         return _demos_from_mat(path, tuple(fields), dt)
@@ -489,7 +550,9 @@ def load_point_cloud(path):
     Parameters
     ----------
     path : str or os.PathLike
-        File to read.
+        File to read. A relative path that does not exist from the working
+        directory is looked up in ``$T2FMP_DATA_DIR``
+        (``"pointclouds-probreg/bunny.pcd"``).
 
     Returns
     -------
@@ -499,7 +562,7 @@ def load_point_cloud(path):
     Raises
     ------
     FileNotFoundError
-        If the path does not exist.
+        If the file is found neither as given nor in ``$T2FMP_DATA_DIR``.
     ValueError
         If the file is malformed: ragged or non-numeric rows, a column count other
         than 2 or 3, no points, non-finite coordinates, a binary PCD, a PCD header
@@ -519,9 +582,7 @@ def load_point_cloud(path):
     ...     load_point_cloud(path).shape
     (4, 2)
     """
-    path = Path(path).expanduser()
-    if not path.is_file():
-        raise FileNotFoundError(f"No such point-cloud file: '{path}'.")
+    path = _resolve(path, "point-cloud")
     if path.suffix.lower() == ".pcd":
         points = _read_pcd(path)
     else:

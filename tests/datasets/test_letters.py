@@ -1,7 +1,6 @@
 """Tests of the synthetic letter demonstrations."""
 
 from itertools import combinations
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,7 +9,6 @@ from scipy.spatial import cKDTree
 from t2fmp_sklearn.datasets import LETTERS, make_letter_demos
 from t2fmp_sklearn.datasets._letters import _random_time_warp
 
-LETTERS_DIR = Path("/work/shared/data/2Dletters")
 NO_VARIATION = {"noise": 0.0, "time_warp": 0.0, "deformation": 0.0}
 
 
@@ -151,14 +149,11 @@ def test_letters_fill_the_2dletters_box(letter):
     assert np.ptp(y[:, 1]) > 15.0
 
 
-@pytest.mark.skipif(
-    not LETTERS_DIR.is_dir(), reason="2Dletters data not found in /work/shared/data"
-)
 @pytest.mark.parametrize("letter", list("AGEBFQPRT"))
-def test_letter_size_matches_the_real_demonstrations(letter):
+def test_letter_size_matches_the_real_demonstrations(data_file, letter):
     from scipy.io import loadmat
 
-    demos = loadmat(LETTERS_DIR / f"{letter}.mat")["demos"]
+    demos = loadmat(data_file(f"2Dletters/{letter}.mat"))["demos"]
     real = np.hstack([demos[0, i]["pos"][0, 0] for i in range(demos.shape[1])]).T
     _, ours, _ = make_letter_demos(letter, n_demos=1, **NO_VARIATION)
     ratio = np.ptp(ours, axis=0) / np.ptp(real, axis=0)

@@ -1,7 +1,5 @@
 """Tests of the demonstration and point-cloud file loaders."""
 
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 import pytest
@@ -12,16 +10,6 @@ from t2fmp_sklearn.datasets import (
     load_point_cloud,
     make_letter_demos,
 )
-
-DATA = Path("/work/shared/data")
-LETTERS_DIR = DATA / "2Dletters"
-PROBREG_DIR = DATA / "pointclouds-probreg"
-PYCPD_DIR = DATA / "pointclouds-pycpd"
-
-
-def _skip_if_absent(path):
-    if not path.exists():
-        pytest.skip(f"real data file {path} not found")
 
 
 def _cell(structs):
@@ -181,6 +169,58 @@ def test_missing_file_and_unknown_extension(tmp_path):
         load_demonstrations(path)
 
 
+# --- the data folder, $T2FMP_DATA_DIR -----------------------------------------------
+
+
+@pytest.fixture
+def data_folder(tmp_path, monkeypatch):
+    """A data folder with 2Dletters/Q.mat and a cloud, named by T2FMP_DATA_DIR,
+    and a working directory elsewhere."""
+    folder = tmp_path / "data"
+    (folder / "2Dletters").mkdir(parents=True)
+    structs = _pbdlib_demos(np.random.default_rng(0))
+    savemat(folder / "2Dletters" / "Q.mat", {"demos": _cell(structs)})
+    (folder / "clouds").mkdir()
+    (folder / "clouds" / "square.txt").write_text("0 0\n1 0\n1 1\n0 1\n")
+    elsewhere = tmp_path / "work"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    monkeypatch.setenv("T2FMP_DATA_DIR", str(folder))
+    return folder
+
+
+def test_relative_names_are_found_in_the_data_folder(data_folder):
+    direct = load_demonstrations(data_folder / "2Dletters" / "Q.mat")
+    for name in ("2Dletters/Q.mat", "Q"):
+        for a, b in zip(load_demonstrations(name), direct, strict=True):
+            np.testing.assert_array_equal(a, b)
+    assert load_point_cloud("clouds/square.txt").shape == (4, 2)
+    (data_folder.parent / "work" / "clouds").mkdir()
+    (data_folder.parent / "work" / "clouds" / "square.txt").write_text("0 0 0\n")
+    assert load_point_cloud("clouds/square.txt").shape == (1, 3)  # cwd first
+
+
+def test_names_found_nowhere_say_where_they_were_looked_for(data_folder, monkeypatch):
+    with pytest.raises(FileNotFoundError, match=r"absent\.mat or .*data.absent\.mat"):
+        load_demonstrations("absent.mat")
+    with pytest.raises(FileNotFoundError, match="2Dletters.W.mat"):
+        load_demonstrations("W")
+    monkeypatch.setenv("T2FMP_DATA_DIR", str(data_folder / "missing"))
+    with pytest.raises(FileNotFoundError, match="T2FMP_DATA_DIR=.* is not a directory"):
+        load_demonstrations("Q")
+    monkeypatch.delenv("T2FMP_DATA_DIR")
+    with pytest.raises(FileNotFoundError, match="T2FMP_DATA_DIR, which is not set"):
+        load_point_cloud("clouds/square.txt")
+
+
+def test_real_letters_by_name_in_the_data_folder(data_file, monkeypatch):
+    path = data_file("2Dletters/G.mat")
+    monkeypatch.setenv("T2FMP_DATA_DIR", str(path.parents[1]))
+    by_name = load_demonstrations("G")
+    for a, b in zip(by_name, load_demonstrations(path), strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
 @pytest.mark.parametrize("fields", [(), ("pos", 3)])
 def test_fields_must_be_a_non_empty_sequence_of_names(tmp_path, fields):
     with pytest.raises(ValueError, match="fields"):
@@ -302,9 +342,8 @@ def test_empty_and_malformed_csv_files_raise_naming_the_file(tmp_path):
 # --- real 2Dletters data -------------------------------------------------------------
 
 
-def test_real_letter_g_has_13_demos_of_200_points():
-    path = LETTERS_DIR / "G.mat"
-    _skip_if_absent(path)
+def test_real_letter_g_has_13_demos_of_200_points(data_file):
+    path = data_file("2Dletters/G.mat")
     X, y, groups = load_demonstrations(path)
     assert y.shape == (13 * 200, 2)
     np.testing.assert_array_equal(np.bincount(groups), [200] * 13)
@@ -318,9 +357,10 @@ def test_real_letter_g_has_13_demos_of_200_points():
     np.testing.assert_array_equal(y_vel[groups == 4, 2:], demos[0, 4]["vel"][0, 0].T)
 
 
-def test_all_real_letters_load():
-    _skip_if_absent(LETTERS_DIR)
-    for path in sorted(LETTERS_DIR.glob("*.mat")):
+def test_all_real_letters_load(data_file):
+    paths = sorted(data_file("2Dletters").glob("*.mat"))
+    assert len(paths) == 26
+    for path in paths:
         _, y, groups = load_demonstrations(path, fields=("pos", "vel", "acc"))
         assert y.shape[1] == 6 and np.all(np.bincount(groups) == 200), path.name
 
@@ -429,9 +469,8 @@ def test_missing_point_cloud_file(tmp_path):
         load_point_cloud(tmp_path / "absent.pcd")
 
 
-def test_real_bunny_pcd():
-    path = PROBREG_DIR / "bunny.pcd"
-    _skip_if_absent(path)
+def test_real_bunny_pcd(data_file):
+    path = data_file("pointclouds-probreg/bunny.pcd")
     points = load_point_cloud(path)
     assert points.shape == (397, 3)
     np.testing.assert_array_equal(points, np.loadtxt(path, skiprows=10))
@@ -440,12 +479,12 @@ def test_real_bunny_pcd():
 @pytest.mark.parametrize(
     ("path", "shape"),
     [
-        (PROBREG_DIR / "bunny-x.txt", (8171, 3)),
-        (PYCPD_DIR / "fish_source.txt", (91, 2)),
+        ("pointclouds-probreg/bunny-x.txt", (8171, 3)),
+        ("pointclouds-pycpd/fish_source.txt", (91, 2)),
     ],
 )
-def test_real_text_point_clouds(path, shape):
-    _skip_if_absent(path)
+def test_real_text_point_clouds(data_file, path, shape):
+    path = data_file(path)
     points = load_point_cloud(path)
     assert points.shape == shape
     np.testing.assert_array_equal(points, np.loadtxt(path))

@@ -2,7 +2,6 @@
 
 import tracemalloc
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,9 +10,6 @@ from sklearn.exceptions import ConvergenceWarning
 
 from t2fmp_sklearn.datasets import load_point_cloud, make_point_cloud
 from t2fmp_sklearn.environment import EnvironmentClassifier, distance_losses
-
-DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data"
-BUNNY = DATA / "pointclouds-probreg" / "bunny-x.txt"
 
 # Margins of the exact answer, in units of the largest bounding-box width W:
 # "near" positions (inside the shape or touching it) should be collision, "far"
@@ -261,9 +257,8 @@ def test_cluster_centres_stay_in_the_dense_part_of_a_noisy_cloud(shape_results, 
     assert np.mean(shape_results[shape, 0.3][3] <= 0.02) >= 0.6
 
 
-@pytest.mark.skipif(not BUNNY.is_file(), reason=f"shared data absent: {BUNNY}")
-def test_real_bunny_scan_is_classified_like_the_exact_answer():
-    clean = load_point_cloud(BUNNY)
+def test_real_bunny_scan_is_classified_like_the_exact_answer(data_file):
+    clean = load_point_cloud(data_file("pointclouds-probreg/bunny-x.txt"))
     queries, truth, _ = _query_truth(clean, 4000, seed=2)
     env = EnvironmentClassifier(random_state=0).fit(clean)
     near, far = _fractions(env, queries, truth)
