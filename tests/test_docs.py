@@ -4,6 +4,7 @@
 2. Every ``docs/examples/*.py`` script runs.
 3. Every numbered equation of the paper has a row in ``docs/equations.md``.
 4. The ```` ```python run ```` code blocks of the Markdown pages run.
+5. The README's command lines run as written, without an activated environment.
 """
 
 import importlib.util
@@ -295,3 +296,51 @@ def test_block_runner_shares_namespace_and_fails_loudly(tmp_path):
         run_markdown_blocks(page)
     with pytest.raises(ValueError, match="unclosed"):
         python_run_blocks("```python run\nx = 1\n")
+
+
+# ---------------------------------------------------------------------------
+# 5. Command lines of the README
+# ---------------------------------------------------------------------------
+
+_PROGRAMS = {"python", "python3", "pip", "pytest", "t2fmp", "ruff"}
+_ENV_ASSIGNMENT = re.compile(r"^[A-Z_][A-Z0-9_]*=\S*$")
+
+
+def readme_commands(text):
+    """The commands of a Markdown text: shell blocks, and inline code that starts
+    with a program name or a ``.venv/bin/`` path, split at ``&&``."""
+    shell = re.findall(r"^```(?:bash|sh|console)\n(.*?)^```", text, flags=re.M | re.S)
+    lines = [line for block in shell for line in block.splitlines()]
+    lines += [
+        span
+        for span in re.findall(r"`([^`\n]+)`", text)
+        if span.split()[0] in _PROGRAMS or span.startswith(".venv/bin/")
+    ]
+    commands = []
+    for line in lines:
+        for part in line.split("&&"):
+            words = [w for w in part.split() if not _ENV_ASSIGNMENT.match(w)]
+            if words:
+                commands.append(words)
+    return commands
+
+
+def test_readme_commands_run_without_an_activated_environment():
+    commands = readme_commands((ROOT / "README.md").read_text(encoding="utf-8"))
+    assert len(commands) >= 8
+    for words in commands:
+        creates_venv = words[:3] == ["python3", "-m", "venv"]
+        assert creates_venv or words[0].startswith(".venv/bin/"), " ".join(words)
+
+
+def test_readme_command_finder():
+    text = (
+        "Run `python -m x demo` or `--flag`.\n\n```bash\n"
+        "python3 -m venv .venv && A=1 .venv/bin/python b.py\n```\n"
+    )
+    assert readme_commands(text) == [
+        ["python3", "-m", "venv", ".venv"],
+        [".venv/bin/python", "b.py"],
+        ["python", "-m", "x", "demo"],
+    ]
+
