@@ -107,6 +107,9 @@ def test_every_public_estimator_has_check_parameters():
         )
 
 
+# The checks fit on data without demonstrations and without repeated inputs: the
+# T2FMP's warning that Eq. (8) then gives Δμ = 0 is expected here, once per fit.
+@pytest.mark.filterwarnings("ignore:membership_spread='auto' without groups")
 @parametrize_with_checks(list(_instances()), expected_failed_checks=_expected_failures)
 def test_sklearn_compatible_estimator(estimator, check):
     check(estimator)

@@ -190,6 +190,7 @@ def run_script(script):
     )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("script", _example_params())
 def test_example_script_runs(script):
     result = run_script(script)
@@ -198,6 +199,7 @@ def test_example_script_runs(script):
     )
 
 
+@pytest.mark.slow
 def test_script_runner_environment_and_failure(tmp_path):
     probe = tmp_path / "probe.py"
     probe.write_text(

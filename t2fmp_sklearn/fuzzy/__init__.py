@@ -1,6 +1,7 @@
 """Interval type-2 Takagi-Sugeno fuzzy models: the T2FMP regressor and its maths."""
 
 from ._constraints import LinearConstraint, OutputBounds, SlopeBounds, SolverWarning
+from ._identification import demonstration_alignment
 from ._intervals import INTERVALS, interval_memberships
 from ._model import (
     Type2FuzzyModel,
@@ -13,12 +14,7 @@ from ._model import (
     predict_model,
     type2_weights,
 )
-from ._regressor import (
-    PAPER_PARAMETERS,
-    Type2FuzzyRegressor,
-    demonstration_alignment,
-    refit_consequents,
-)
+from ._regressor import PAPER_PARAMETERS, Type2FuzzyRegressor, refit_consequents
 
 __all__ = [
     "INTERVALS",

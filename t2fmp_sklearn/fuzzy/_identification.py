@@ -269,17 +269,31 @@ def demonstration_alignment(X, groups):
         when a demonstration repeats a value of its first input, so that its
         order along the trajectory is ambiguous.
     """
+    alignment, notes = aligned_positions(X, groups)
+    for note in notes:
+        warnings.warn(note, UserWarning, stacklevel=2)
+    return alignment
+
+
+def aligned_positions(X, groups):
+    """:func:`demonstration_alignment`, returning its warnings as messages.
+
+    Returns
+    -------
+    alignment : ndarray of shape (n_samples,) of int
+    notes : list of str
+        The warnings to give (the caller chooses where they point).
+    """
     if groups is None:
         alignment = np.unique(X, axis=0, return_inverse=True)[1].ravel()
+        notes = []
         if np.bincount(alignment).max() < 2:
-            warnings.warn(
+            notes.append(
                 "membership_spread='auto' without groups aligns samples with "
                 "identical inputs, and no input repeats: the membership spread is 0 "
-                "(type-1 memberships). Pass groups=... to fit.",
-                UserWarning,
-                stacklevel=5,
+                "(type-1 memberships). Pass groups=... to fit."
             )
-        return alignment
+        return alignment, notes
     _, inverse, counts = np.unique(groups, return_inverse=True, return_counts=True)
     inverse = inverse.ravel()
     if np.unique(counts).size > 1:
@@ -290,20 +304,19 @@ def demonstration_alignment(X, groups):
         )
     # Rank of each sample within its group, in the order of its inputs.
     order = np.lexsort((*X.T[::-1], inverse))
-    sorted_first = X[order, 0]
-    if np.any((np.diff(sorted_first) == 0) & (np.diff(inverse[order]) == 0)):
-        warnings.warn(
+    repeats = (np.diff(X[order, 0]) == 0) & (np.diff(inverse[order]) == 0)
+    notes = []
+    if np.any(repeats):
+        notes.append(
             "A demonstration repeats a value of its first input (the time): Eq. (8) "
             "aligns its samples in the order of the other inputs, which may not be "
-            "their order along the trajectory.",
-            UserWarning,
-            stacklevel=5,
+            "their order along the trajectory."
         )
     rank = np.empty(len(inverse), dtype=int)
     rank[order] = np.arange(len(inverse)) - np.repeat(
         np.cumsum(counts) - counts, counts
     )
-    return rank
+    return rank, notes
 
 
 def canonical_order(X, Y, groups=None, sample_weight=None):

@@ -38,11 +38,11 @@ from ..cluster._fuzzy_math import fuzzy_memberships, squared_norm_distances
 from ..cluster._gk import GK_PARAMETER_CONSTRAINTS
 from ._identification import (
     _input_transform,  # noqa: F401  (re-exported for the derivative tests)
+    aligned_positions,
     canonical_order,
     coefficients_to_data_units,
     constraint_rows,
     data_units,
-    demonstration_alignment,
     fit_consequents,
     fit_output,
     inputs_to_standard,
@@ -438,11 +438,11 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         X, Y = X[order], Y[order]
         groups = None if groups is None else groups[order]
         sample_weight = None if sample_weight is None else sample_weight[order]
-        alignment = (
-            demonstration_alignment(X, groups)
-            if self.membership_spread == "auto"
-            else None
-        )
+        alignment = None
+        if self.membership_spread == "auto":
+            alignment, notes = aligned_positions(X, groups)
+            for note in notes:  # pointing at the caller of fit
+                warnings.warn(note, UserWarning, stacklevel=3)
         models, n_iter, converged, units = self._fit_models(
             X, Y, alignment, sample_weight
         )

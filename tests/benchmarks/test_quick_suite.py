@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 import pandas as pd
+import pytest
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 BENCHMARKS_DIR = REPO_ROOT / "benchmarks"
@@ -22,6 +23,7 @@ def _scripts():
     return sorted(path.name for path in found)
 
 
+@pytest.mark.slow
 def test_run_all_quick_writes_every_results_file(tmp_path):
     env = dict(os.environ)
     env.update(

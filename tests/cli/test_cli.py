@@ -11,6 +11,7 @@ import t2fmp_sklearn
 from t2fmp_sklearn._cli import build_parser, main
 
 
+@pytest.mark.slow
 def test_demo_prints_every_section(capsys, tmp_path):
     assert main(["demo", "--output-dir", str(tmp_path)]) == 0
     out = capsys.readouterr().out
@@ -21,6 +22,7 @@ def test_demo_prints_every_section(capsys, tmp_path):
         assert variant in out
 
 
+@pytest.mark.slow
 def test_demo_writes_figures_when_matplotlib_is_present(tmp_path):
     pytest.importorskip("matplotlib")
     main(["demo", "--output-dir", str(tmp_path)])
@@ -28,6 +30,7 @@ def test_demo_writes_figures_when_matplotlib_is_present(tmp_path):
         assert (tmp_path / f"{name}.png").stat().st_size > 0
 
 
+@pytest.mark.slow
 def test_demo_without_plots_writes_nothing(tmp_path, capsys):
     main(["demo", "--no-plots", "--output-dir", str(tmp_path / "out")])
     assert not (tmp_path / "out").exists()
@@ -39,6 +42,7 @@ def test_unknown_letter_is_rejected():
         build_parser().parse_args(["demo", "--letter", "?"])
 
 
+@pytest.mark.slow
 def test_module_entry_point_runs(tmp_path):
     # The package as imported here (installed or a source checkout).
     root = str(Path(t2fmp_sklearn.__file__).resolve().parents[1])
