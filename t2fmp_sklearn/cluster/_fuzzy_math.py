@@ -33,6 +33,9 @@ import numpy as np
 
 _TINY = np.finfo(np.float64).tiny
 
+#: The largest squared distance represented (the largest float64).
+DISTANCE_LIMIT = np.finfo(np.float64).max
+
 
 @lru_cache(maxsize=16)
 def _triu_layout(n_features):
@@ -177,7 +180,7 @@ def squared_norm_distances(X, centers, norm_matrices):
     Returns
     -------
     distances : ndarray of shape (n_samples, n_clusters)
-        Non-negative squared distances.
+        Non-negative squared distances, at most the largest float64.
 
     Examples
     --------
@@ -197,11 +200,17 @@ def _distances_ln(X, centers, norm_matrices):
 
     Points and centres are first taken relative to the centres' mean: far from the
     origin (a time stamp of 1.7e9 s, coordinates in a world frame), whitening the
-    raw coordinates would cancel most of their digits.
+    raw coordinates would cancel most of their digits. Distances beyond the largest
+    float64 are returned as that largest value (:data:`DISTANCE_LIMIT`), not as
+    infinity, so that ratios of them stay defined.
     """
     origin = centers.mean(axis=0)
     XT = X.T - origin[:, None]
-    return whitened_distances(XT, centers - origin, norm_factors(norm_matrices))
+    with np.errstate(over="ignore"):
+        distances = whitened_distances(
+            XT, centers - origin, norm_factors(norm_matrices)
+        )
+    return np.minimum(distances, DISTANCE_LIMIT, out=distances)
 
 
 def norm_factors(norm_matrices):

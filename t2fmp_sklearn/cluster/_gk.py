@@ -49,6 +49,7 @@ from sklearn.utils.validation import (
 
 from .._threads import single_blas_thread
 from ._fuzzy_math import (
+    DISTANCE_LIMIT,
     _distances_ln,
     _memberships_ln,
     _regularize,
@@ -417,7 +418,10 @@ def gustafson_kessel(
         max_condition=float(max_condition),
     )
     if not isinstance(init, str):
-        init = (np.asarray(init, dtype=float) - mean) / scale
+        init = np.asarray(init, dtype=float)
+        if not np.all(np.isfinite(init)):
+            raise ValueError("init centres must be finite.")
+        init = (init - mean) / scale
         n_init = 1
 
     best = None
@@ -677,9 +681,8 @@ class GKClustering(
 
     def _memberships(self, X):
         """Memberships (n_clusters, n_samples) and distances of validated ``X``."""
-        with np.errstate(over="ignore", invalid="ignore"):
-            distances = _distances_ln(X, self.cluster_centers_, self.norm_matrices_)
-        if not np.all(np.isfinite(distances)):
+        distances = _distances_ln(X, self.cluster_centers_, self.norm_matrices_)
+        if np.any(distances >= DISTANCE_LIMIT):  # the ratios of Eq. (5) are lost
             raise ValueError(
                 "X holds points so far from the clusters (up to "
                 f"{float(np.max(np.abs(X))):.3g}) that their squared distances "

@@ -25,8 +25,8 @@ inequalities does not have.
 Each quadratic program is built once per shape with cvxpy parameters (disciplined
 parametrised programming) and re-solved by changing parameter values; the problems
 live in a per-thread cache, never in an estimator's state, and are solved without
-warm start, so that a result does not depend on what the cache solved before (nor
-on the thread).
+warm start (whatever the solver options say), so that a result does not depend on
+what the cache solved before, nor on the thread.
 """
 
 import threading
@@ -450,9 +450,10 @@ class _LeastSquaresProgram:
         self.P.value, self.q.value = P, q
         for (A, b), (A_value, b_value) in zip(self.rows, rows, strict=True):
             A.value, b.value = A_value, b_value
-        # No warm start: a re-used Clarabel instance gives results (to round-off)
-        # that depend on the problems it solved before.
-        options = {"warm_start": False, **(solver_options or {})}
+        # Never a warm start: the re-used Clarabel instance would carry over the
+        # settings and state of whatever this thread solved before (results then
+        # differ in the last bits, or an earlier max_iter still applies).
+        options = {**(solver_options or {}), "warm_start": False}
         self.problem.solve(solver="CLARABEL", **options)
         return self.problem.status, self.x.value
 
@@ -487,7 +488,7 @@ def solve_constrained_lsq(P, q, C, d, *, solver_options=None, describe=""):
     d : ndarray of shape (m,)
     solver_options : dict, default=None
         Keyword arguments of ``cvxpy.Problem.solve`` (Clarabel settings;
-        ``warm_start`` is False unless given).
+        ``warm_start`` is always False).
     describe : str, default=""
         What is being solved, for error messages ("output 1, rules [2, 3]").
 

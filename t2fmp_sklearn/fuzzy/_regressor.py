@@ -76,7 +76,13 @@ def _numeric_targets(y):
     """
     if y is None:
         return y  # scikit-learn's "requires y" message
-    array = np.asarray(y) if not hasattr(y, "dtype") else y
+    try:
+        array = np.asarray(y) if not hasattr(y, "dtype") else y
+    except ValueError as exc:  # ragged nested lists
+        raise ValueError(
+            "y must be an array of numbers of shape (n_samples,) or (n_samples, "
+            f"n_outputs) ({exc})."
+        ) from exc
     kind = getattr(array.dtype, "kind", "O")
     if kind in "biuf" or kind == "c":  # complex: scikit-learn's own message
         return y
@@ -240,7 +246,9 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         upper constraints no single local model satisfies raises a ValueError
         (its interval would be inverted).
     solver_options : dict or None, default=None
-        Keyword arguments of ``cvxpy.Problem.solve`` for the constrained fits.
+        Keyword arguments of ``cvxpy.Problem.solve`` for the constrained fits
+        (Clarabel settings such as ``max_iter``; never a warm start, so that a
+        fit does not depend on earlier ones).
     max_iter : int, default=300
         Iteration limit of each G-K clustering.
     tol : float, default=1e-2
@@ -513,6 +521,13 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
             raise ValueError("groups must not contain NaN or infinity.")
         if groups.dtype.kind == "O" and any(g is None for g in groups.tolist()):
             raise ValueError("groups must not contain None.")
+        try:
+            np.unique(groups)
+        except TypeError as exc:
+            raise TypeError(
+                "groups must hold labels of one kind (all numbers or all strings), "
+                f"which can be sorted ({exc})."
+            ) from exc
         return groups
 
     def _constraints_by_output(self):

@@ -282,6 +282,8 @@ def test_bad_input_raises():
         GKClustering(3).fit(bad)
     with pytest.raises(ValueError, match="fuzzifier"):
         GKClustering(3, fuzzifier=1.0).fit(X)
+    with pytest.raises(ValueError, match="init centres must be finite"):
+        GKClustering(2, init=[[np.nan, 0.0], [1.0, 1.0]]).fit(X)
     gk = GKClustering(3, random_state=0).fit(X)
     with pytest.raises(ValueError, match="features"):
         gk.predict(X[:, :1])

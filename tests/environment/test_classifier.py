@@ -165,6 +165,19 @@ def test_units_whose_squares_leave_float64_raise(unit):
         EnvironmentClassifier(5, random_state=0).fit(X * unit)
 
 
+def test_positions_far_beyond_float64_distances_are_free():
+    X = make_point_cloud("c", 500, random_state=0)
+    env = EnvironmentClassifier(5, random_state=0).fit(X)
+    far = [[1e200, 0.0], [0.0, -1e160], [1e100, 1e100]]
+    with warnings.catch_warnings():
+        # Γ = J / (λ η²) may overflow to infinity there: free all the same.
+        warnings.filterwarnings("ignore", "overflow", RuntimeWarning)
+        gamma = env.score_samples(far)
+        labels = env.predict(far)
+    assert not np.any(np.isnan(gamma)) and np.all(gamma > 1e100)
+    np.testing.assert_array_equal(labels, 1)  # NaN distances said "collision"
+
+
 def test_transform_supports_set_output():
     pd = pytest.importorskip("pandas")
     X = make_point_cloud("ring", 300, random_state=0)

@@ -294,3 +294,17 @@ def test_solver_failures_name_the_problem(monkeypatch):
             np.array([1.0]),
             describe="output 3, rule 1",
         )
+
+
+def test_solver_settings_of_one_fit_do_not_leak_into_the_next(letter):
+    bounds = [OutputBounds(-2.0, 2.5, output=0)]
+    reference = _fit(letter, "global", bounds).predict(letter[0])
+    with pytest.raises(ValueError, match="status user_limit"):
+        Type2FuzzyRegressor(
+            6, constraints=bounds, solver_options={"max_iter": 1}, random_state=0
+        ).fit(*letter[:2], groups=letter[2])
+    # A warm start would re-use the solver above, with its max_iter.
+    after = Type2FuzzyRegressor(
+        6, constraints=bounds, solver_options={"warm_start": True}, random_state=0
+    ).fit(*letter[:2], groups=letter[2])
+    np.testing.assert_array_equal(after.predict(letter[0]), reference)

@@ -13,7 +13,12 @@ from sklearn.preprocessing import StandardScaler
 from t2fmp_sklearn import Type2FuzzyRegressor
 from t2fmp_sklearn.cluster import fuzzy_memberships, squared_norm_distances
 from t2fmp_sklearn.datasets import make_letter_demos
-from t2fmp_sklearn.fuzzy import OutputBounds, demonstration_alignment, type2_weights
+from t2fmp_sklearn.fuzzy import (
+    PAPER_PARAMETERS,
+    OutputBounds,
+    demonstration_alignment,
+    type2_weights,
+)
 from t2fmp_sklearn.fuzzy._model import global_design
 from t2fmp_sklearn.metrics import get_scorer, trajectory_error
 
@@ -301,13 +306,17 @@ UNIT_CHANGES = {
 }
 
 
-@pytest.mark.parametrize("consequent", ["global", "local"])
+@pytest.mark.parametrize(
+    "config",
+    [{"consequent": "global"}, {"consequent": "local"}, PAPER_PARAMETERS],
+    ids=["global", "local", "paper"],
+)
 @pytest.mark.parametrize("change", UNIT_CHANGES.values(), ids=UNIT_CHANGES.keys())
-def test_reproduction_does_not_depend_on_units_or_origin(letter, change, consequent):
+def test_reproduction_does_not_depend_on_units_or_origin(letter, change, config):
     X, y, groups = letter
     t_unit, t_origin, y_unit, y_origin = change
     extent = np.ptp(y, axis=0).max()
-    params = {"consequent": consequent, "random_state": 0}
+    params = {**config, "random_state": 0}
     reference = Type2FuzzyRegressor(6, **params).fit(X, y, groups=groups)
     model = Type2FuzzyRegressor(6, **params).fit(
         X * t_unit + t_origin, y * y_unit + y_origin, groups=groups
@@ -378,6 +387,11 @@ def test_unhelpful_inputs_get_messages_that_say_what_is_expected(letter):
         Type2FuzzyRegressor(4).fit(X, y, groups=groups, sample_weight=weights)
     with pytest.raises(ValueError, match="groups must not contain NaN"):
         Type2FuzzyRegressor(4).fit(X, y, groups=np.where(X[:, 0] > 1, np.nan, 0))
+    mixed = np.array([0, "a", 1.5] * (len(X) // 3), dtype=object)
+    with pytest.raises(TypeError, match="groups must hold labels of one kind"):
+        Type2FuzzyRegressor(4).fit(X, y, groups=mixed)
+    with pytest.raises(ValueError, match="y must be an array of numbers of shape"):
+        Type2FuzzyRegressor(1).fit(X[:2], [[1.0, 2.0], [3.0]])
     with pytest.raises(TypeError, match="OutputBounds: output must be an int"):
         Type2FuzzyRegressor(4, constraints=[OutputBounds(0, 1, output=1.0)]).fit(
             X, y, groups=groups
