@@ -37,7 +37,6 @@ from .._threads import single_blas_thread
 from ..cluster._fuzzy_math import fuzzy_memberships, squared_norm_distances
 from ..cluster._gk import GK_PARAMETER_CONSTRAINTS
 from ._identification import (
-    _input_transform,  # noqa: F401  (re-exported for the derivative tests)
     aligned_positions,
     canonical_order,
     coefficients_to_data_units,

@@ -257,8 +257,8 @@ def test_paper_parameters_give_eqs_9_and_15_as_printed(letter):
 
 def test_curvature_design_is_the_hessian_of_the_output():
     """H_lo a̲ + H_up ā (standardised coefficients) is the analytic Hessian."""
+    from t2fmp_sklearn.fuzzy._identification import _input_transform
     from t2fmp_sklearn.fuzzy._model import curvature_design
-    from t2fmp_sklearn.fuzzy._regressor import _input_transform
 
     rng = np.random.default_rng(8)
     model = _random_model(rng, 5, 2, 0.2, "proportional", softening=np.full(5, 0.1))
