@@ -296,6 +296,7 @@ def test_solver_failures_name_the_problem(monkeypatch):
         )
 
 
+@pytest.mark.filterwarnings("ignore:Solution may be inaccurate")  # max_iter=1
 def test_solver_settings_of_one_fit_do_not_leak_into_the_next(letter):
     bounds = [OutputBounds(-2.0, 2.5, output=0)]
     reference = _fit(letter, "global", bounds).predict(letter[0])
