@@ -83,6 +83,7 @@ print(json.dumps({"start": start, "inside": inside[0], "after": counts()}))
 """
 
 
+@pytest.mark.slow  # a fresh interpreter
 def test_interleaved_limits_restore_the_thread_count():
     env = {
         key: value
