@@ -2,7 +2,6 @@
 
 import tracemalloc
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,9 +10,6 @@ from sklearn.exceptions import ConvergenceWarning
 
 from t2fmp_sklearn.datasets import load_point_cloud, make_point_cloud
 from t2fmp_sklearn.environment import EnvironmentClassifier, distance_losses
-
-DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data"
-BUNNY = DATA / "pointclouds-probreg" / "bunny-x.txt"
 
 # Margins of the exact answer, in units of the largest bounding-box width W:
 # "near" positions (inside the shape or touching it) should be collision, "far"
@@ -145,6 +141,43 @@ def test_gamma_does_not_depend_on_units_or_cluster_volume():
     assert volume.eta2_ == pytest.approx(5.0 ** (1 / 3) * metres.eta2_)
 
 
+@pytest.mark.parametrize(
+    ("unit", "origin"),
+    [(1e-3, 0.0), (1e3, 0.0), (1.0, 1e5), (1.0, 1.7e9), (1e-150, 0.0), (1e150, 0.0)],
+)
+def test_gamma_does_not_depend_on_units_or_origin(unit, origin):
+    X = make_point_cloud("c", 1500, random_state=0)
+    Q = np.random.default_rng(1).uniform(X.min(0) - 0.5, X.max(0) + 0.5, (500, 2))
+    reference = EnvironmentClassifier(8, random_state=0).fit(X)
+    moved = EnvironmentClassifier(8, random_state=0).fit(X * unit + origin)
+    np.testing.assert_allclose(
+        moved.score_samples(Q * unit + origin), reference.score_samples(Q), rtol=1e-4
+    )
+    np.testing.assert_array_equal(
+        moved.predict(Q * unit + origin), reference.predict(Q)
+    )
+
+
+@pytest.mark.parametrize("unit", [1e300, 1e-300])
+def test_units_whose_squares_leave_float64_raise(unit):
+    X = make_point_cloud("c", 500, random_state=0)
+    with pytest.raises(ValueError, match="have a spread"):
+        EnvironmentClassifier(5, random_state=0).fit(X * unit)
+
+
+def test_positions_far_beyond_float64_distances_are_free():
+    X = make_point_cloud("c", 500, random_state=0)
+    env = EnvironmentClassifier(5, random_state=0).fit(X)
+    far = [[1e200, 0.0], [0.0, -1e160], [1e100, 1e100]]
+    with warnings.catch_warnings():
+        # Γ = J / (λ η²) may overflow to infinity there: free all the same.
+        warnings.filterwarnings("ignore", "overflow", RuntimeWarning)
+        gamma = env.score_samples(far)
+        labels = env.predict(far)
+    assert not np.any(np.isnan(gamma)) and np.all(gamma > 1e100)
+    np.testing.assert_array_equal(labels, 1)  # NaN distances said "collision"
+
+
 def test_transform_supports_set_output():
     pd = pytest.importorskip("pandas")
     X = make_point_cloud("ring", 300, random_state=0)
@@ -237,9 +270,8 @@ def test_cluster_centres_stay_in_the_dense_part_of_a_noisy_cloud(shape_results, 
     assert np.mean(shape_results[shape, 0.3][3] <= 0.02) >= 0.6
 
 
-@pytest.mark.skipif(not BUNNY.is_file(), reason=f"shared data absent: {BUNNY}")
-def test_real_bunny_scan_is_classified_like_the_exact_answer():
-    clean = load_point_cloud(BUNNY)
+def test_real_bunny_scan_is_classified_like_the_exact_answer(data_file):
+    clean = load_point_cloud(data_file("pointclouds-probreg/bunny-x.txt"))
     queries, truth, _ = _query_truth(clean, 4000, seed=2)
     env = EnvironmentClassifier(random_state=0).fit(clean)
     near, far = _fractions(env, queries, truth)
