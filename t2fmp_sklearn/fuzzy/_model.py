@@ -18,6 +18,7 @@ References
    least-squares estimation of Takagi-Sugeno consequents, ch. 5).
 """
 
+import copy
 from typing import NamedTuple
 
 import numpy as np
@@ -298,6 +299,38 @@ class ModelStack:
     def kind_groups(self):
         """``(interval construction, indices of its models)`` pairs."""
         return self._kind_groups
+
+    def with_coefficients(self, models):
+        """This stack for models that differ from its own in their coefficients only.
+
+        Everything that depends on the antecedents (the whitened norms, the spreads,
+        the softening) is shared, so that re-estimating the consequents on fixed
+        antecedents (trajectory modulation) does not pack the rules again.
+
+        Parameters
+        ----------
+        models : sequence of Type2FuzzyModel
+            One per model of this stack, with the same antecedents (not checked
+            beyond the number of rules) and new ``lower_coef`` and ``upper_coef``.
+
+        Returns
+        -------
+        stack : ModelStack
+        """
+        models = tuple(models)
+        if len(models) != len(self.models) or any(
+            new.n_rules != old.n_rules
+            for new, old in zip(models, self.models, strict=True)
+        ):
+            raise ValueError("with_coefficients needs models with the same rules.")
+        coef = np.zeros((2, self.shape[0], self.n_inputs + 1, self.shape[1]))
+        for r, model in enumerate(models):
+            coef[0, r, :, : model.n_rules] = model.lower_coef.T
+            coef[1, r, :, : model.n_rules] = model.upper_coef.T
+        stack = copy.copy(self)
+        stack.models = models
+        stack.coef_t = coef
+        return stack
 
     def is_for(self, models):
         """Whether this stack was built from exactly these model objects."""
