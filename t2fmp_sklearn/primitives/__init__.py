@@ -10,15 +10,12 @@ References
    Imitation Learning", IEEE Transactions on Robotics.
 """
 
-from ._modulation import (
+from ._modulation import TrajectoryModulator, modulation_error_scorer
+from ._reference import ModulationReference, modulation_reference
+from ._rule_base import (
     AUTO_THRESHOLD_FRACTION,
     VIA_COEF,
-    ModulationReference,
-    TrajectoryModulator,
     centre_spacing,
-    modulate_model,
-    modulation_error_scorer,
-    modulation_reference,
     nearest_rules,
     replacements,
 )
@@ -28,9 +25,11 @@ from ._superposition import (
     superpose,
     superposition_memberships,
 )
+from ._via_coefficients import DEFAULT_SMOOTHING, modulate_model
 
 __all__ = [
     "AUTO_THRESHOLD_FRACTION",
+    "DEFAULT_SMOOTHING",
     "VIA_COEF",
     "ModulationReference",
     "TrajectoryModulator",
