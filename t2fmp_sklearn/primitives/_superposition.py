@@ -42,8 +42,15 @@ from sklearn.utils.metaestimators import _BaseComposition
 from sklearn.utils.validation import check_is_fitted, has_fit_parameter, validate_data
 
 from ..fuzzy._model import ModelStack
-from ..fuzzy._regressor import Type2FuzzyRegressor
-from ._modulation import TrajectoryModulator, check_via_points
+from ..fuzzy._regressor import Type2FuzzyRegressor, check_order
+from ._modulation import TrajectoryModulator
+from ._superposition_math import (
+    distance_products,
+    priority_derivatives,
+    squared_distances,
+    superposed_derivatives,
+)
+from ._via_points import check_via_points
 
 # A keypoint counts as reached by a candidate within this fraction of the extent.
 _REACH_RTOL = 1e-6
@@ -231,7 +238,10 @@ class TrajectorySuperposition(RegressorMixin, _BaseComposition):
         Without any keypoint the superposition is the mean of the candidates (the
         empty product of Eq. (23) is 1 for all).
     fuzzifier : float, default=2.0
-        ``m > 1`` of Eq. (24): larger values blend the candidates more evenly.
+        ``m`` in (1, 2] of Eq. (24): larger values blend the candidates more
+        evenly. Above 2 a candidate's priority would have a cusp at its keypoint
+        (``1 - μ`` behaves like ``|s - š|^(2/(m-1))``), and the superposed
+        trajectory would not be C² there.
     distance : {"joint", "output"}, default="joint"
         The distance of Eq. (23). ``"output"``: ``‖ξ[n, u] - ξ̌_κ‖`` as printed;
         ``"joint"``: ``sqrt(‖ξ[n, u] - ξ̌_κ‖² + λ² ‖s[n] - š_κ‖²)``, zero only at
@@ -288,7 +298,7 @@ class TrajectorySuperposition(RegressorMixin, _BaseComposition):
     ...     [("early", candidate(0.5, [0.0, 0.0])),
     ...      ("late", candidate(1.5, [5.0, 5.0]))],
     ... ).fit(X, y, groups=groups)
-    >>> superposition.predict([[0.5], [1.5]]).round(9)
+    >>> superposition.predict([[0.5], [1.5]]).round(9) + 0.0  # + 0.0: no -0.
     array([[0., 0.],
            [5., 5.]])
     """
@@ -296,7 +306,7 @@ class TrajectorySuperposition(RegressorMixin, _BaseComposition):
     _parameter_constraints: dict = {
         "estimators": [list],
         "keypoints": [tuple, list, None],
-        "fuzzifier": [Interval(Real, 1.0, None, closed="neither")],
+        "fuzzifier": [Interval(Real, 1.0, 2.0, closed="right")],
         "distance": [StrOptions({"joint", "output"})],
         "input_scale": [
             StrOptions({"auto"}),
@@ -413,12 +423,29 @@ class TrajectorySuperposition(RegressorMixin, _BaseComposition):
             fitted.append(candidate)
         self.estimators_ = fitted
         self.named_estimators_ = Bunch(**dict(zip(names, fitted, strict=True)))
+        self._check_candidate_outputs(names, X[:1])
         self._stack = self._candidate_stack()
         self._collect_keypoints()
         extent = np.ptp(y.reshape(len(y), -1), axis=0)
         self.input_scale_ = self._input_scale(X, extent)
         self._check_reached(float(np.max(extent)))
         return self
+
+    def _check_candidate_outputs(self, names, X):
+        """Every candidate predicts the outputs of ``y``, one column per output."""
+        for name, candidate in zip(names, self.estimators_, strict=True):
+            models = _fuzzy_models(candidate)
+            if models is not None:
+                n_outputs = len(models)
+            else:
+                prediction = np.asarray(candidate.predict(X))
+                n_outputs = 1 if prediction.ndim == 1 else prediction.shape[1]
+            if n_outputs != self.n_outputs_:
+                raise ValueError(
+                    f"Candidate {name!r} predicts {n_outputs} output(s), but y has "
+                    f"{self.n_outputs_}: every candidate of a superposition must "
+                    "predict the same outputs."
+                )
 
     def _collect_keypoints(self):
         """The candidates' via-points and the explicit keypoints, merged."""
@@ -442,15 +469,20 @@ class TrajectorySuperposition(RegressorMixin, _BaseComposition):
                     f"{len(self.keypoints)} items."
                 )
             extra_inputs, extra_outputs = check_via_points(
-                *self.keypoints, n_inputs, n_outputs
+                *self.keypoints,
+                n_inputs,
+                n_outputs,
+                names=("keypoints[0] (inputs)", "keypoints[1] (outputs)"),
             )
             inputs.append(extra_inputs)
             outputs.append(extra_outputs)
             owners.append(np.full(len(extra_inputs), -1))
         if not inputs:
-            inputs, outputs, owners = [np.empty((0, n_inputs))], [
-                np.empty((0, n_outputs))
-            ], [np.empty(0, dtype=int)]
+            inputs, outputs, owners = (
+                [np.empty((0, n_inputs))],
+                [np.empty((0, n_outputs))],
+                [np.empty(0, dtype=int)],
+            )
         (
             self.keypoint_inputs_,
             self.keypoint_outputs_,
@@ -569,6 +601,75 @@ class TrajectorySuperposition(RegressorMixin, _BaseComposition):
         outputs = self._candidate_outputs(X)
         trajectory = superpose(outputs, self._memberships(X, outputs))
         return trajectory[:, 0] if self._single_output else trajectory
+
+    def predict_derivatives(self, X, order=2):
+        """The superposed trajectory and its derivatives in the inputs, analytic.
+
+        Eq. (25) differentiated with the priorities of Eq. (24) (see
+        :mod:`~t2fmp_sklearn.primitives._superposition_math`): ``∇ξ = Σ_u (μ_u ∇ξ_u
+        + ξ_u ∇μ_u)`` and likewise the Hessian, from the candidates' own
+        derivatives.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Query inputs.
+        order : {0, 1, 2}, default=2
+            Highest derivative order.
+
+        Returns
+        -------
+        derivatives : list of ndarray
+            ``[Y, dY, d2Y]`` up to ``order``, of shapes (n_samples, n_outputs),
+            (n_samples, n_outputs, n_features) and (n_samples, n_outputs,
+            n_features, n_features); always 2-D in the outputs.
+
+        Raises
+        ------
+        TypeError
+            If a candidate that is not a fuzzy model has no
+            ``predict_derivatives``.
+        """
+        check_is_fitted(self)
+        X = validate_data(self, X, dtype=np.float64, reset=False)
+        order = check_order(order)
+        candidates = self._candidate_derivatives(X, order)
+        distances = squared_distances(
+            candidates,
+            X,
+            self.keypoint_inputs_,
+            self.keypoint_outputs_,
+            self.input_scale_,
+        )
+        priorities = priority_derivatives(distance_products(distances), self.fuzzifier)
+        return superposed_derivatives(candidates, priorities)
+
+    def _candidate_derivatives(self, X, order):
+        """The candidates' outputs and derivatives, ``(U, n, O, ...)`` each."""
+        U, O = len(self.estimators_), self.n_outputs_
+        models = self._all_models()
+        if models is not None:
+            stack = self._stack
+            if stack is None or not stack.is_for(models):
+                stack = ModelStack(models)
+            parts = stack.predict_derivatives(X, order)
+            return [
+                np.moveaxis(part.reshape((X.shape[0], U, O) + part.shape[2:]), 1, 0)
+                for part in parts
+            ]
+        per_candidate = []
+        for (name, _), candidate in zip(self.estimators, self.estimators_, strict=True):
+            method = getattr(candidate, "predict_derivatives", None)
+            if method is None:
+                raise TypeError(
+                    f"Candidate {name!r} ({type(candidate).__name__}) has no "
+                    "predict_derivatives method: the derivatives of a superposition "
+                    "need those of every candidate."
+                )
+            per_candidate.append(method(X, order=order))
+        return [
+            np.stack([parts[i] for parts in per_candidate]) for i in range(order + 1)
+        ]
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()

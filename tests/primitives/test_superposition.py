@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from sklearn.base import clone
+from sklearn.base import BaseEstimator, RegressorMixin, clone
 from sklearn.dummy import DummyRegressor
 from sklearn.frozen import FrozenEstimator
 from sklearn.linear_model import LinearRegression
@@ -14,6 +14,7 @@ from sklearn.model_selection import GridSearchCV, KFold
 
 from t2fmp_sklearn import Type2FuzzyRegressor
 from t2fmp_sklearn.datasets import make_letter_demos
+from t2fmp_sklearn.metrics import refinement_test
 from t2fmp_sklearn.primitives import (
     TrajectoryModulator,
     TrajectorySuperposition,
@@ -66,9 +67,7 @@ def _naive(candidates, inputs, keypoint_inputs, keypoint_outputs, scale, m):
         if np.any(Dx == 0):
             mu = (Dx == 0) / np.sum(Dx == 0)
         else:
-            mu = np.array(
-                [1 / np.sum((Dx[u] / Dx) ** (2 / (m - 1))) for u in range(U)]
-            )
+            mu = np.array([1 / np.sum((Dx[u] / Dx) ** (2 / (m - 1))) for u in range(U)])
         out[n] = mu @ candidates[:, n]
     return out
 
@@ -156,8 +155,9 @@ def test_superposition_reaches_every_keypoint(learned, letter):
     offsets=st.lists(st.floats(-3, 3), min_size=8, max_size=8),
     distance=st.sampled_from(["joint", "output"]),
 )
-def test_keypoints_are_met_for_random_candidates(learned, letter, times, offsets,
-                                                 distance):
+def test_keypoints_are_met_for_random_candidates(
+    learned, letter, times, offsets, distance
+):
     X, y, _ = letter
     offsets = np.reshape(offsets, (4, 2))[: len(times)]
     superposition = TrajectorySuperposition(
@@ -218,10 +218,18 @@ def test_candidates_are_fitted_on_the_demonstrations(letter):
     primitive = Type2FuzzyRegressor(4, membership_spread=0.05, random_state=0)
     superposition = TrajectorySuperposition(
         [
-            ("a", TrajectoryModulator(primitive, via_inputs=[[0.5]],
-                                      via_outputs=[[0.0, 0.0]])),
-            ("b", TrajectoryModulator(primitive, via_inputs=[[1.5]],
-                                      via_outputs=[[4.0, np.nan]])),
+            (
+                "a",
+                TrajectoryModulator(
+                    primitive, via_inputs=[[0.5]], via_outputs=[[0.0, 0.0]]
+                ),
+            ),
+            (
+                "b",
+                TrajectoryModulator(
+                    primitive, via_inputs=[[1.5]], via_outputs=[[4.0, np.nan]]
+                ),
+            ),
         ]
     ).fit(X, y, groups=groups)
     assert not hasattr(primitive, "models_")  # cloned
@@ -261,8 +269,11 @@ def test_unreachable_keypoint_warns(learned, letter):
 
 @pytest.mark.parametrize(
     "estimators, error",
-    [([], ValueError), ([("a", "not an estimator")], TypeError),
-     ([("a", LinearRegression()), ("a", LinearRegression())], ValueError)],
+    [
+        ([], ValueError),
+        ([("a", "not an estimator")], TypeError),
+        ([("a", LinearRegression()), ("a", LinearRegression())], ValueError),
+    ],
 )
 def test_bad_estimators(letter, estimators, error):
     X, y, _ = letter
@@ -273,10 +284,129 @@ def test_bad_estimators(letter, estimators, error):
 def test_bad_keypoints(learned, letter):
     X, y, _ = letter
     frozen = [("learned", FrozenEstimator(learned))]
-    with pytest.raises(ValueError, match="via_outputs must have shape"):
+    with pytest.raises(ValueError, match=r"keypoints\[1\] \(outputs\) must have shape"):
         TrajectorySuperposition(frozen, keypoints=([[1.0]], [[1.0]])).fit(X, y)
+    with pytest.raises(ValueError, match=r"keypoints\[0\] \(inputs\) must have shape"):
+        TrajectorySuperposition(frozen, keypoints=([[1.0, 2.0]], [[1.0, 1.0]])).fit(
+            X, y
+        )
+    with pytest.raises(ValueError, match=r"keypoints\[0\] \(inputs\) must be finite"):
+        TrajectorySuperposition(frozen, keypoints=([[np.nan]], [[1.0, 1.0]])).fit(X, y)
     with pytest.raises(ValueError, match="tuple"):
         TrajectorySuperposition(frozen, keypoints=([[1.0]],)).fit(X, y)
+
+
+def test_candidates_with_other_outputs_are_an_error(learned, letter):
+    X, y, _ = letter
+    one_output = FrozenEstimator(LinearRegression().fit(X, y[:, 0]))
+    with pytest.raises(ValueError, match="Candidate 'line' predicts 1 output"):
+        TrajectorySuperposition(
+            [("learned", FrozenEstimator(learned)), ("line", one_output)]
+        ).fit(X, y)
+    three = FrozenEstimator(
+        Type2FuzzyRegressor(2, random_state=0).fit(X[::10], np.c_[y, y[:, 0]][::10])
+    )
+    with pytest.raises(ValueError, match="Candidate 'three' predicts 3 output"):
+        TrajectorySuperposition([("three", three)]).fit(X, y)
+
+
+def test_fuzzifier_above_two_is_rejected(learned, letter):
+    X, y, _ = letter
+    with pytest.raises(ValueError, match="fuzzifier"):
+        TrajectorySuperposition(
+            [("learned", FrozenEstimator(learned))], fuzzifier=3.0
+        ).fit(X, y)
+
+
+@pytest.mark.parametrize("fuzzifier", [2.0, 1.5])
+@pytest.mark.parametrize("distance", ["joint", "output"])
+def test_superposed_trajectory_is_twice_differentiable(
+    learned, letter, fuzzifier, distance
+):
+    """The refinement test over the whole range and around each keypoint, where a
+    candidate's priority reaches 1: no kink in Eq. (24)'s blend."""
+    X, y, _ = letter
+    times = [0.4, 1.0, 1.6]
+    superposition = TrajectorySuperposition(
+        _candidates(learned, times, [[2, -1], [-2, 2], [1, 2]]),
+        fuzzifier=fuzzifier,
+        distance=distance,
+    ).fit(X, y)
+    for start, stop in [(0.0, 2.0)] + [(t - 0.01, t + 0.01) for t in times]:
+        result = refinement_test(superposition.predict, start, stop, n_points=1000)
+        assert result.velocity_ratio >= 3.0, (start, stop)
+        assert result.acceleration_ratio >= 3.0, (start, stop)
+
+
+def _finite_differences(predict_derivatives, X, h=1e-5):
+    """Central differences of the values and of the analytic first derivative."""
+    Y0 = predict_derivatives(X, 0)[0]
+    slope = (predict_derivatives(X + h, 0)[0] - predict_derivatives(X - h, 0)[0]) / (
+        2 * h
+    )
+    curvature = (
+        predict_derivatives(X + h, 1)[1] - predict_derivatives(X - h, 1)[1]
+    ) / (2 * h)
+    return Y0, slope, curvature[..., 0]
+
+
+@pytest.mark.parametrize("distance", ["joint", "output"])
+def test_predict_derivatives_match_finite_differences(learned, letter, distance):
+    X, y, _ = letter
+    times = [0.4, 1.0, 1.6]
+    superposition = TrajectorySuperposition(
+        _candidates(learned, times, [[2, -1], [-2, 2], [1, 2]]), distance=distance
+    ).fit(X, y)
+    # A grid, and exactly the keypoints' inputs (a candidate's distance is 0).
+    points = np.r_[np.linspace(-0.2, 2.2, 25), times][:, None]
+    Y, dY, d2Y = superposition.predict_derivatives(points)
+    assert Y.shape == (28, 2) and dY.shape == (28, 2, 1) and d2Y.shape == (28, 2, 1, 1)
+    np.testing.assert_allclose(Y, superposition.predict(points), atol=1e-10)
+    _, slope, curvature = _finite_differences(superposition.predict_derivatives, points)
+    np.testing.assert_allclose(dY[..., 0], slope, rtol=1e-5, atol=1e-5)
+    np.testing.assert_allclose(d2Y[..., 0, 0], curvature, rtol=1e-4, atol=1e-3)
+
+
+class _Line(RegressorMixin, BaseEstimator):
+    """A straight trajectory with its analytic derivatives (not a fuzzy model)."""
+
+    def fit(self, X, y):
+        self.coef_ = np.linalg.lstsq(np.c_[np.ones(len(X)), X], y, rcond=None)[0]
+        return self
+
+    def predict(self, X):
+        return np.c_[np.ones(len(X)), X] @ self.coef_
+
+    def predict_derivatives(self, X, order=2):
+        X = np.asarray(X, dtype=float)
+        result = [self.predict(X)]
+        slope = self.coef_[1:].T  # (n_outputs, n_features)
+        if order > 0:
+            result.append(np.broadcast_to(slope, (len(X),) + slope.shape).copy())
+        if order > 1:
+            result.append(np.zeros((len(X),) + slope.shape + (X.shape[1],)))
+        return result
+
+
+def test_derivatives_of_candidates_that_are_not_fuzzy_models(learned, letter):
+    X, y, _ = letter
+    candidates = _candidates(learned, [1.0], [[2.0, -2.0]]) + [
+        ("line", FrozenEstimator(_Line().fit(X, y)))
+    ]
+    superposition = TrajectorySuperposition(candidates).fit(X, y)
+    points = np.linspace(0.1, 1.9, 13)[:, None]
+    Y, dY, d2Y = superposition.predict_derivatives(points)
+    _, slope, curvature = _finite_differences(superposition.predict_derivatives, points)
+    np.testing.assert_allclose(Y, superposition.predict(points), atol=1e-10)
+    np.testing.assert_allclose(dY[..., 0], slope, rtol=1e-5, atol=1e-5)
+    np.testing.assert_allclose(d2Y[..., 0, 0], curvature, rtol=1e-4, atol=1e-3)
+    no_derivatives = candidates[:1] + [
+        ("plain", FrozenEstimator(LinearRegression().fit(X, y)))
+    ]
+    superposition = TrajectorySuperposition(no_derivatives).fit(X, y)
+    with pytest.raises(TypeError, match="'plain'.*no predict_derivatives"):
+        superposition.predict_derivatives(points)
+    assert superposition.predict(points).shape == (13, 2)
 
 
 # ---------------------------------------------------------------------------
@@ -289,9 +419,14 @@ def test_nested_parameters_and_grid_search(letter):
     X, y = X[::3], y[::3]
     superposition = TrajectorySuperposition(
         [
-            ("a", TrajectoryModulator(
-                Type2FuzzyRegressor(4, membership_spread=0.05, random_state=0),
-                via_inputs=[[0.5]], via_outputs=[[0.0, 0.0]])),
+            (
+                "a",
+                TrajectoryModulator(
+                    Type2FuzzyRegressor(4, membership_spread=0.05, random_state=0),
+                    via_inputs=[[0.5]],
+                    via_outputs=[[0.0, 0.0]],
+                ),
+            ),
             ("b", Type2FuzzyRegressor(4, membership_spread=0.05, random_state=0)),
         ]
     )
@@ -302,7 +437,7 @@ def test_nested_parameters_and_grid_search(letter):
     assert superposition.named_estimators.b.n_clusters == 5
     search = GridSearchCV(
         superposition,
-        {"a__estimator__n_clusters": [3, 4], "fuzzifier": [2.0, 3.0]},
+        {"a__estimator__n_clusters": [3, 4], "fuzzifier": [1.5, 2.0]},
         cv=KFold(2, shuffle=True, random_state=0),
     ).fit(X, y)
     assert np.all(np.isfinite(search.cv_results_["mean_test_score"]))
