@@ -2,7 +2,8 @@
 
 Each section is ``section(context) -> (title, table, notes)`` and may draw a figure
 through ``context.figure(name, draw)`` (see :mod:`t2fmp_sklearn._demo`); both fit on
-the embedded letter demonstrations.
+the embedded letter demonstrations. The figures show the paths, the outputs over
+time and the velocity profiles (from the analytic ``predict_derivatives``).
 """
 
 import time
@@ -13,7 +14,7 @@ from sklearn.frozen import FrozenEstimator
 
 from ..datasets import make_letter_demos
 from ..fuzzy import Type2FuzzyRegressor
-from ..metrics import modulation_error, smoothness
+from ..metrics import modulation_error, refinement_test, smoothness
 from ._modulation import TrajectoryModulator
 from ._superposition import TrajectorySuperposition
 
@@ -22,6 +23,8 @@ from ._superposition import TrajectorySuperposition
 _FRACTIONS = (0.2, 0.5, 0.8)
 _SIGNS = (1.0, -1.0, 1.0)
 _OFFSET = 0.1
+# Samples of the velocity profiles.
+_N_PROFILE = 1000
 
 
 def _learned(context):
@@ -56,6 +59,27 @@ def _median_time(func, repeat=25):
     return float(np.median(times))
 
 
+def _speed(estimator, times):
+    """Speed ``‖dξ/dt‖`` along a time grid, analytically."""
+    return np.linalg.norm(
+        estimator.predict_derivatives(times, order=1)[1][..., 0], axis=1
+    )
+
+
+def _smoothness_notes(learned, modulated, times):
+    """RMS acceleration and jerk, and the refinement ratios, as text."""
+    start, stop = float(times.min()), float(times.max())
+    before = refinement_test(learned.predict, start, stop, n_points=2000)
+    after = refinement_test(modulated.predict, start, stop, n_points=2000)
+    return (
+        f"RMS acceleration {after.acceleration:.0f} "
+        f"(learned {before.acceleration:.0f}), "
+        f"RMS jerk {after.jerk:.3g} (learned {before.jerk:.3g}); refinement ratios "
+        f"{after.velocity_ratio:.2f} (velocity) and {after.acceleration_ratio:.2f} "
+        "(acceleration), 4 for a C² trajectory"
+    )
+
+
 def modulation_section(context):
     """Modulation through three via-points (Algorithm 2; the paper's Fig. 8)."""
     learned_modulator, times, _ = _learned(context)
@@ -75,25 +99,27 @@ def modulation_section(context):
             "x reached": reached[:, 0],
             "y reached": reached[:, 1],
             "error": np.linalg.norm(reached - via_outputs, axis=1),
-            "replaced rule (x, y)": [
-                tuple(int(r) for r in pair) for pair in modulator.replaced_rules_.T
-            ],
+            "speed": _speed(modulator, via_inputs),
+            "learned speed": _speed(learned_modulator, via_inputs),
         },
         index=pd.Index(range(len(via_inputs)), name="via-point"),
     )
     notes = (
         f"Letter {context.letter}, 12 demonstrations, 10 clusters; via-points at "
         f"{', '.join(f'{f:.0%}' for f in _FRACTIONS)} of the duration, "
-        f"{_OFFSET:.0%} of the extent off the learned trajectory. "
+        f"{_OFFSET:.0%} of the extent off the learned trajectory; "
+        f'via_coef="{modulator.via_coef}" (the learned rules, re-estimated by '
+        "constrained least squares). "
         f"Tm (modulate + predict of {len(times)} points) = {1e3 * elapsed:.2f} ms, "
         f"Em = {modulation_error(learned, modulated):.3f}, "
         f"St = {smoothness(modulated):.4f} (learned: {smoothness(learned):.4f}); "
-        f"replaced rule -1: inserted (Eq. (21), threshold ζ = "
-        f"{', '.join(f'{z:.3f}' for z in modulator.threshold_)} s)."
+        f"{_smoothness_notes(learned_modulator, modulator, times)}."
     )
+    profile = np.linspace(times.min(), times.max(), _N_PROFILE)[:, None]
+    speeds = [_speed(learned_modulator, profile), _speed(modulator, profile)]
 
     def draw(plt):
-        fig, axes = plt.subplots(1, 3, figsize=(12, 3.8))
+        fig, axes = plt.subplots(1, 4, figsize=(16, 3.8))
         axes[0].plot(*learned.T, "k:", label="learned oξ")
         axes[0].plot(*modulated.T, "r-", label="modulated mξ")
         axes[0].plot(*via_outputs.T, "bo", mfc="none", label="via-points")
@@ -106,6 +132,12 @@ def modulation_section(context):
             ax.plot(times[:, 0], modulated[:, k], "r-")
             ax.plot(via_inputs[:, 0], via_outputs[:, k], "bo", mfc="none")
             ax.set(xlabel="t [s]", ylabel=name)
+        axes[3].plot(profile[:, 0], speeds[0], "k:", label="learned")
+        axes[3].plot(profile[:, 0], speeds[1], "r-", label="modulated")
+        for t in via_inputs[:, 0]:
+            axes[3].axvline(t, color="b", lw=0.5)
+        axes[3].set(xlabel="t [s]", ylabel="speed ‖dξ/dt‖", title="Velocity profile")
+        axes[3].legend(fontsize=8)
         fig.tight_layout()
         return fig
 
@@ -148,13 +180,17 @@ def superposition_section(context):
         f"Three candidates modulated from the same T2FMP of letter {context.letter}, "
         f"one keypoint each; priorities from Eq. (24) with the joint input-output "
         f"distance. Superposition of {len(times)} points in {1e3 * elapsed:.2f} ms; "
-        f"St = {smoothness(superposed):.4f}."
+        f"St = {smoothness(superposed):.4f}; "
+        f"{_smoothness_notes(learned_modulator, superposition, times)}."
     )
     candidate_outputs = [c.predict(times) for _, c in candidates]
     memberships = superposition.candidate_memberships(times)
+    profile = np.linspace(times.min(), times.max(), _N_PROFILE)[:, None]
+    speeds = [_speed(c, profile) for _, c in candidates]
+    superposed_speed = _speed(superposition, profile)
 
     def draw(plt):
-        fig, axes = plt.subplots(1, 3, figsize=(12, 3.8))
+        fig, axes = plt.subplots(1, 4, figsize=(16, 3.8))
         for u, outputs in enumerate(candidate_outputs):
             axes[0].plot(*outputs.T, ":", label=f"candidate {u}")
             axes[0].plot(*keypoint_outputs[u], "o", mfc="none", color=f"C{u}")
@@ -169,6 +205,11 @@ def superposition_section(context):
             axes[2].plot(times[:, 0], memberships[:, u], label=f"candidate {u}")
         axes[2].set(xlabel="t [s]", ylabel="priority μ_u (Eq. 24)")
         axes[2].legend(fontsize=8)
+        for u, speed in enumerate(speeds):
+            axes[3].plot(profile[:, 0], speed, ":", color=f"C{u}")
+        axes[3].plot(profile[:, 0], superposed_speed, "k-", label="superposed")
+        axes[3].set(xlabel="t [s]", ylabel="speed ‖dξ/dt‖", title="Velocity profile")
+        axes[3].legend(fontsize=8)
         fig.tight_layout()
         return fig
 
