@@ -377,6 +377,16 @@ class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
 
     def _via_sets(self, via_inputs, via_outputs, constraint_rows):
         """Per output: the distinct via-points fixing it, their rows, constraints."""
+        tolerance = self._reference.tolerance
+        if len(via_inputs) and not np.isnan(via_outputs).any() and not constraint_rows:
+            # Every output fixed at every via-point: one check for all outputs.
+            inputs, _, position = distinct_via_points(
+                via_inputs, np.zeros(len(via_inputs)), "the via-points", tolerance
+            )
+            if len(inputs) == len(via_inputs):
+                everyone = np.arange(len(via_inputs))
+                via_sets = [(via_inputs, column) for column in via_outputs.T]
+                return via_sets, [(everyone, everyone)] * self.n_outputs_, {}
         via_sets, positions, rows = [], [], {}
         for r in range(self.n_outputs_):
             fixed = np.flatnonzero(~np.isnan(via_outputs[:, r]))
@@ -385,10 +395,7 @@ class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
                 positions.append((fixed, None))
                 continue
             inputs, values, position = distinct_via_points(
-                via_inputs[fixed],
-                via_outputs[fixed, r],
-                f"output {r}",
-                self._reference.tolerance,
+                via_inputs[fixed], via_outputs[fixed, r], f"output {r}", tolerance
             )
             via_sets.append((inputs, values))
             positions.append((fixed, position))
@@ -470,7 +477,8 @@ class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
             If a shape disagrees with the training data, an input is not finite, or
             two via-points have the same input and different values.
         """
-        check_is_fitted(self, "models_")
+        if "models_" not in self.__dict__:  # the real-time path: a cheap check
+            check_is_fitted(self)
         inputs, outputs = check_via_points(
             via_inputs, via_outputs, self.n_features_in_, self.n_outputs_
         )

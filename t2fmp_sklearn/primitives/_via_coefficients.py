@@ -94,26 +94,30 @@ def _changes_of_learned_rules(
     all_via = np.concatenate([via_sets[r][0] for r in fixed])
     weights, outputs = weights_and_outputs(learned_stack, all_via)
     counts = np.array([len(via_sets[r][1]) for r in fixed])
-    mask = np.arange(counts.max())[None, :] < counts[:, None]
-    index = np.where(
-        mask, (np.cumsum(counts) - counts)[:, None] + np.arange(counts.max()), 0
-    )
+    V = counts.max()
+    # Row of each output's k-th via-point among all via inputs (padded).
+    index = (np.cumsum(counts) - counts)[:, None] + np.arange(V)
+    mask = np.arange(V) < counts[:, None]
+    padded = not mask.all()
+    if padded:
+        index = np.where(mask, index, 0)
     rows = design_rows(
         weights[fixed],
         standardised(reference, all_via),
         reference.centres[fixed],
         reference.real[fixed],
     )
-    A = rows[np.arange(len(fixed))[:, None], index] * mask[..., None]  # (F, V, K)
-    values = np.zeros(mask.shape)
-    values[mask] = np.concatenate([via_sets[r][1] for r in fixed])
-    target = np.where(mask, values - outputs[np.array(fixed)[:, None], index], 0.0)
-    solved = _learned_inverse(reference, smoothing, cache)[fixed] @ A.transpose(
-        0, 2, 1
-    )  # G⁻¹ Aᵀ: (F, K, V)
+    A = rows[np.arange(len(fixed))[:, None], index]  # (F, V, K)
+    values = np.concatenate([via_sets[r][1] for r in fixed])
+    target = values[index] - outputs[np.array(fixed)[:, None], index]
+    if padded:
+        A *= mask[..., None]
+        target = np.where(mask, target, 0.0)
+    inverse = _learned_inverse(reference, smoothing, cache)
+    solved = inverse[fixed] @ A.transpose(0, 2, 1)  # G⁻¹ Aᵀ: (F, K, V)
     schur = A @ solved
-    V = mask.shape[1]
-    schur[:, np.arange(V), np.arange(V)] += ~mask  # padded rows: a unit block
+    if padded:  # padded rows: a unit block, a zero multiplier
+        schur += np.eye(V) * ~mask[:, None, :]
     delta = solved @ solve(schur, target[..., None])  # (F, K, 1)
     # Taken where the via-points are met and the rules do not swing beyond them.
     offset = np.max(np.abs(target), axis=1)
