@@ -1,28 +1,36 @@
-"""Tables VII and IX of the paper: via-point modulation and superposition of the T2FMP.
+"""Via-point modulation (Tables VII, IX of the paper) and superposition (Experiment IV).
 
-Data: the letters B, F, Q, P, R, T (12 demonstrations each, 200 points) of the
-PbDlib 2Dletters set when present, else the package's embedded letters.
+Data: the letters B, F, Q, P, R, T (12 demonstrations each, 200 points): the
+package's embedded letters, and the PbDlib 2Dletters set when present (found via
+``$T2FMP_DATA_DIR`` or ``../shared/data``).
 
-Protocol (Experiment III, Table VII): a T2FMP with 10 clusters per output
-(`Type2FuzzyRegressor(10)`, defaults otherwise) is fitted on each letter; three
+Protocol (Experiment III, Table VII): every method learns each letter; three
 via-points at 20 %, 50 % and 80 % of the duration are placed off the learned
-trajectory by 10 % of the letter's extent along the trajectory's normal, on
-alternating sides (+, -, +). The modulated trajectory is compared with the learned
-one: Em (mean distance), St (smoothness), the largest via-point error, and the
-largest step relative to the learned trajectory's largest step (a spike detector).
-Tm is the median time of `modulate` + `predict` over repeats. Every solution of
-Eq. (22) (`via_coef`) is run, and KMP (`KMPRegressor(10)`, its own via-point update,
-the same via-points) when `t2fmp_sklearn.baselines.KMPRegressor` is importable.
+T2FMP trajectory by 10 % of the letter's extent along its normal, on alternating
+sides (+, -, +), and every method is modulated through the same via-points:
 
-Table IX (Experiment VII, real-time adaptation): Tm for trajectories of 200 and
-20 000 points with the same three via-points; KMP on its 200-entry database,
-predicting 200 and 20 000 points.
+- ``T2FMP``: ``TrajectoryModulator(Type2FuzzyRegressor(10))``, the defaults
+  (``via_coef="smooth"``);
+- ``T2FMP type-1``: its primitive without intervals (``membership_spread=0``,
+  ``output_spread=False``);
+- ``T2FMP paper``: ``Type2FuzzyRegressor(10, **PAPER_PARAMETERS)`` and the printed
+  Algorithm 2 (``via_coef="min_norm"``: a crisp rule per via-point, the learned
+  rules unchanged);
+- ``KMP``: ``KMPRegressor(10)`` as it is (γ = 6, λ = 1), its own via-point update;
+- ``KMP γ=60 λ=0.01``: KMP with a kernel and regularisation suited to the
+  letters' units (time in [0, 2] s).
 
-Also measured: the threshold ζ of Eq. (21) against each solution of Eq. (22) (the
-measurement behind the defaults), and the superposition of three candidates with
-one keypoint each (Experiment IV): its time over 200 points, and the distance of
-Eq. (23) as printed against the joint input-output distance, in a case where a
-candidate passes a keypoint's position at another time.
+Each modulated trajectory is compared with its own learned one: the via-point
+error, Em (mean distance), St (smoothness as printed), the RMS acceleration and
+jerk, the refinement ratios (velocity and acceleration steps on 2000 and 8000
+points of the demonstrated range: 4 for a C² trajectory), and the RMS
+acceleration and jerk of the change itself (modulated minus learned). Tm is the
+median time of ``modulate`` + ``predict`` on the 200 time stamps.
+
+Also: the solutions of Eq. (22) and the ``smoothing``/``via_width`` choices
+(means over the letters), the speed targets as ratios to one ``predict`` in the
+same run (Table IX), and the superposition of three candidates (Experiment IV),
+with the distance of Eq. (23) as printed against the joint input-output one.
 """
 
 import numpy as np
@@ -32,26 +40,27 @@ from scipy.spatial.distance import cdist
 from sklearn.frozen import FrozenEstimator
 
 from t2fmp_sklearn import Type2FuzzyRegressor
+from t2fmp_sklearn.baselines import KMPRegressor
 from t2fmp_sklearn.datasets import load_demonstrations, make_letter_demos
-from t2fmp_sklearn.metrics import modulation_error, smoothness
-from t2fmp_sklearn.primitives import (
-    VIA_COEF,
-    TrajectoryModulator,
-    TrajectorySuperposition,
+from t2fmp_sklearn.fuzzy import PAPER_PARAMETERS
+from t2fmp_sklearn.metrics import (
+    modulation_error,
+    refinement_test,
+    rms_acceleration,
+    rms_jerk,
+    smoothness,
 )
-
-try:
-    from t2fmp_sklearn.baselines import KMPRegressor
-except ImportError:  # the baseline is not part of this installation
-    KMPRegressor = None
+from t2fmp_sklearn.primitives import TrajectoryModulator, TrajectorySuperposition
 
 LETTERS = ("B", "F", "Q", "P", "R", "T")
 FRACTIONS = (0.2, 0.5, 0.8)
 SIGNS = (1.0, -1.0, 1.0)
 OFFSET = 0.1
 N_CLUSTERS = 10
+REFINEMENT_POINTS = 2000
 
-# Table VII of the paper: (Tm [s], Em, St) of KMP and T2FMP per letter.
+# Table VII of the paper: (Tm [s], Em, St) of KMP and T2FMP per letter (its own
+# via-points, which are not published: for orientation only).
 PAPER_VII = {
     "B": {"KMP": (0.794, 3.600, 0.143), "T2FMP": (1.3e-3, 1.969, 0.151)},
     "F": {"KMP": (0.698, 2.023, 0.075), "T2FMP": (1.1e-3, 0.596, 0.112)},
@@ -60,21 +69,59 @@ PAPER_VII = {
     "R": {"KMP": (0.684, 2.242, 0.100), "T2FMP": (1.0e-3, 0.553, 0.119)},
     "T": {"KMP": (0.785, 10.178, 0.170), "T2FMP": (1.1e-3, 1.946, 0.168)},
 }
-# Table IX of the paper (robot experiment, one via-point): Tm [s] of T2FMP at 200
-# and 20 000 points, and of KMP at 200 and 800 points.
-PAPER_IX = {"T2FMP 200": 1.3e-3, "T2FMP 20000": 1.9e-3, "KMP 200": 0.828,
-            "KMP 800": 16.979}
+
+KMP_TUNED = "KMP γ=60 λ=0.01"
 
 
-def load_letter(letter, data_dir, seed, n_demos):
-    """Demonstrations of one letter: the real data when present, else embedded."""
-    path = None if data_dir is None else data_dir / "2Dletters" / f"{letter}.mat"
-    if path is not None and path.exists():
-        X, y, groups = load_demonstrations(path)
+def methods(seed):
+    """The compared methods: name -> unfitted estimator."""
+    return {
+        "T2FMP": TrajectoryModulator(
+            Type2FuzzyRegressor(N_CLUSTERS, random_state=seed)
+        ),
+        "T2FMP type-1": TrajectoryModulator(
+            Type2FuzzyRegressor(
+                N_CLUSTERS,
+                membership_spread=0.0,
+                output_spread=False,
+                random_state=seed,
+            )
+        ),
+        "T2FMP paper": TrajectoryModulator(
+            Type2FuzzyRegressor(N_CLUSTERS, random_state=seed, **PAPER_PARAMETERS),
+            via_coef="min_norm",
+        ),
+        "KMP": KMPRegressor(N_CLUSTERS, random_state=seed),
+        KMP_TUNED: KMPRegressor(
+            N_CLUSTERS, gamma=60.0, mean_regularization=0.01, random_state=seed
+        ),
+    }
+
+
+# Eq. (22) and the smoothing choices, on the default primitive.
+VARIANTS = {
+    "smooth, smoothing=0": {"via_coef": "smooth", "smoothing": 0.0},
+    "smooth, smoothing=0.03": {"via_coef": "smooth", "smoothing": 0.03},
+    "smooth, smoothing=0.1 (default)": {"via_coef": "smooth", "smoothing": 0.1},
+    "smooth, smoothing=0.3": {"via_coef": "smooth", "smoothing": 0.3},
+    "smooth, smoothing=1": {"via_coef": "smooth", "smoothing": 1.0},
+    "global (crisp rules)": {"via_coef": "global"},
+    "global, via_width=0.5": {"via_coef": "global", "via_width": 0.5},
+    "global, ζ = 0": {"via_coef": "global", "threshold": 0.0},
+    "min_divergence": {"via_coef": "min_divergence"},
+    "tangent": {"via_coef": "tangent"},
+    "nearest": {"via_coef": "nearest"},
+    "min_norm": {"via_coef": "min_norm"},
+}
+
+
+def load_letter(letter, source, data_dir, seed, n_demos):
+    """Demonstrations of one letter from the real data or the embedded letters."""
+    if source == "PbDlib 2Dletters":
+        X, y, groups = load_demonstrations(data_dir / "2Dletters" / f"{letter}.mat")
         keep = groups < n_demos
-        return X[keep], y[keep], groups[keep], "PbDlib 2Dletters"
-    X, y, groups = make_letter_demos(letter, n_demos=n_demos, random_state=seed)
-    return X, y, groups, "embedded letters"
+        return X[keep], y[keep], groups[keep]
+    return make_letter_demos(letter, n_demos=n_demos, random_state=seed)
 
 
 def normals(trajectory):
@@ -91,15 +138,35 @@ def via_points(times, learned, extent, fractions=FRACTIONS, signs=SIGNS):
     return times[index], learned[index] + offset
 
 
-def trajectory_metrics(learned, modulated, at_via, via_outputs, extent):
-    """Em, St, the largest via-point error and the largest relative step."""
-    steps = np.linalg.norm(np.diff(modulated, axis=0), axis=1)
-    learned_steps = np.linalg.norm(np.diff(learned, axis=0), axis=1)
+def fit(estimator, X, y, groups):
+    if isinstance(estimator, TrajectoryModulator):
+        return estimator.fit(X, y, groups=groups)
+    return estimator.fit(X, y)
+
+
+def trajectory_metrics(learned, modulated, times, via, extent):
+    """The modulation metrics of one method (see the module notes)."""
+    via_inputs, via_outputs = via
+    start, stop = float(times.min()), float(times.max())
+    after = refinement_test(modulated.predict, start, stop, n_points=REFINEMENT_POINTS)
+    before = refinement_test(learned.predict, start, stop, n_points=REFINEMENT_POINTS)
+    fine = np.linspace(start, stop, 4 * REFINEMENT_POINTS)
+    change = modulated.predict(fine[:, None]) - learned.predict(fine[:, None])
+    reference, trajectory = learned.predict(times), modulated.predict(times)
     return {
-        "Em": modulation_error(learned, modulated),
-        "St": smoothness(modulated),
-        "via error / extent": float(np.max(np.abs(at_via - via_outputs)) / extent),
-        "max step / learned": float(steps.max() / learned_steps.max()),
+        "via error / extent": float(
+            np.max(np.abs(modulated.predict(via_inputs) - via_outputs)) / extent
+        ),
+        "Em": modulation_error(reference, trajectory),
+        "St": smoothness(trajectory),
+        "RMS acceleration": after.acceleration,
+        "RMS jerk": after.jerk,
+        "velocity ratio": after.velocity_ratio,
+        "acceleration ratio": after.acceleration_ratio,
+        "learned RMS acceleration": before.acceleration,
+        "learned RMS jerk": before.jerk,
+        "change RMS acceleration": rms_acceleration(change, fine),
+        "change RMS jerk": rms_jerk(change, fine),
     }
 
 
@@ -107,128 +174,126 @@ def timing_ms(func, repeat, min_time):
     return 1e3 * time_callable(func, repeat=repeat, min_time=min_time).median
 
 
-def letter_case(letter, data, args, repeat, min_time):
-    """Table VII and IX rows of one letter."""
-    X, y, groups = data
-    base = TrajectoryModulator(Type2FuzzyRegressor(N_CLUSTERS, random_state=args.seed))
-    base.fit(X, y, groups=groups)
+def letter_case(X, y, groups, args, timing):
+    """Table VII rows of one letter: every method and the T2FMP variants."""
     times = np.unique(X)[:, None]
-    long_times = np.linspace(times.min(), times.max(), 2_000 if args.quick else 20_000)
-    long_times = long_times[:, None]
-    learned = base.predict(times)
-    extent = float(np.max(np.ptp(learned, axis=0)))
-    via_inputs, via_outputs = via_points(times, learned, extent)
-    rows, speed = [], {}
-    for via_coef in VIA_COEF:
-        modulator = base.set_params(via_coef=via_coef)
-        modulated = modulator.modulate(via_inputs, via_outputs)
-        row = {"method": f"T2FMP {via_coef}"}
+    fitted = {name: fit(est, X, y, groups) for name, est in methods(args.seed).items()}
+    learned_t2fmp = fitted["T2FMP"].predict(times)
+    extent = float(np.max(np.ptp(learned_t2fmp, axis=0)))
+    via = via_points(times, learned_t2fmp, extent)
+    rows, variants = [], []
+    for name, estimator in fitted.items():
+        learned = estimator.estimator_ if name.startswith("T2FMP") else estimator
+        modulated = estimator.modulate(*via)
+        row = {"method": name}
+        row |= trajectory_metrics(learned, modulated, times, via, extent)
         row["Tm [ms]"] = timing_ms(
-            lambda m=modulator: m.modulate(via_inputs, via_outputs).predict(times),
-            repeat, min_time,
+            lambda e=estimator: e.modulate(*via).predict(times), *timing
         )
-        row |= trajectory_metrics(
-            learned, modulated.predict(times), modulated.predict(via_inputs),
-            via_outputs, extent,
-        )
+        row["own rules used"] = _own_rules(modulated)
         rows.append(row)
-        if via_coef in ("global", "tangent"):
-            speed[via_coef] = {
-                "modulate [ms]": timing_ms(
-                    lambda m=modulator: m.modulate(via_inputs, via_outputs),
-                    repeat, min_time,
-                ),
-                "predict 200 [ms]": timing_ms(
-                    lambda m=modulated: m.predict(times), repeat, min_time
-                ),
-                "Tm 200 [ms]": row["Tm [ms]"],
-                "Tm long [ms]": timing_ms(
-                    lambda m=modulator: m.modulate(via_inputs, via_outputs).predict(
-                        long_times
-                    ),
-                    repeat, min_time,
-                ),
-            }
-    base.set_params(via_coef="global")
-    if KMPRegressor is not None:
-        kmp = KMPRegressor(N_CLUSTERS, random_state=args.seed).fit(X, y)
-        kmp_learned = kmp.predict(times)
-        kmp_modulated = kmp.modulate(via_inputs, via_outputs)
-        row = {"method": "KMP"}
-        row["Tm [ms]"] = timing_ms(
-            lambda: kmp.modulate(via_inputs, via_outputs).predict(times),
-            repeat, min_time,
-        )
-        row |= trajectory_metrics(
-            kmp_learned, kmp_modulated.predict(times),
-            kmp_modulated.predict(via_inputs), via_outputs, extent,
-        )
-        rows.append(row)
-        speed["KMP"] = {
-            "Tm 200 [ms]": row["Tm [ms]"],
-            "Tm long [ms]": timing_ms(
-                lambda: kmp.modulate(via_inputs, via_outputs).predict(long_times),
-                repeat, min_time,
-            ),
-        }
-    return base, pd.DataFrame(rows).set_index("method"), speed, extent
+    base = fitted["T2FMP"]
+    defaults = base.get_params(deep=False)
+    for name, params in VARIANTS.items():
+        modulator = base.set_params(**params).modulate(*via)
+        base.set_params(**defaults)
+        row = {"variant": name}
+        row |= trajectory_metrics(base.estimator_, modulator, times, via, extent)
+        row["own rules used"] = _own_rules(modulator)
+        variants.append(row)
+    return fitted, via, extent, pd.DataFrame(rows).set_index("method"), variants
+
+
+def _own_rules(modulated):
+    """Whether a modulator gave some via-point a rule of its own (-: not T2FMP)."""
+    rules = getattr(modulated, "via_rules_", None)
+    return "-" if rules is None else bool(np.any(rules >= 0))
 
 
 def paper_columns(letter, table):
-    """The paper's Tm, Em, St next to ours, on the default and KMP rows."""
-    paper = pd.DataFrame(index=table.index, columns=["Tm [ms]", "Em", "St"],
-                         dtype=float)
+    """The paper's Tm, Em, St next to ours, on the T2FMP and KMP rows."""
+    paper = pd.DataFrame(
+        index=table.index, columns=["Tm [ms]", "Em", "St"], dtype=float
+    )
     for method, (tm, em, st) in PAPER_VII[letter].items():
-        row = "T2FMP global" if method == "T2FMP" else "KMP"
-        if row in paper.index:
-            paper.loc[row] = [1e3 * tm, em, st]
+        paper.loc[method] = [1e3 * tm, em, st]
     return paper
 
 
-def zeta_rows(base, times, letter, extent):
-    """Em, Em of on-trajectory via-points, St and spikes over ζ and Eq. (22)."""
-    learned = base.predict(times)
-    via_inputs, via_outputs = via_points(times, learned, extent)
-    on_trajectory = base.estimator_.predict(via_inputs)
-    spacing = base._centre_spacing
+def interleaved_ratio(numerator, denominator, rounds, repeat, min_time):
+    """Median over rounds of the ratio of two median times measured in turn."""
+    ratios, times = [], []
+    for _ in range(rounds):
+        below = time_callable(denominator, repeat=repeat, min_time=min_time).median
+        above = time_callable(numerator, repeat=repeat, min_time=min_time).median
+        ratios.append(above / below)
+        times.append((1e3 * above, 1e3 * below))
+    q25, median, q75 = np.percentile(ratios, [25, 50, 75])
+    return median, q75 - q25, np.median(np.array(times), axis=0)
+
+
+def speed_rows(base, X, via, args, rounds, timing):
+    """Table IX: modulate + predict and superposition, as ratios to one predict."""
+    times = np.unique(X)[:, None]
+    n_long = 2_000 if args.quick else 20_000
+    long_times = np.linspace(times.min(), times.max(), n_long)[:, None]
+    primitive = base.estimator_
+    candidates = [
+        (f"c{u}", FrozenEstimator(base.modulate(via[0][u : u + 1], via[1][u : u + 1])))
+        for u in range(3)
+    ]
+    superposition = TrajectorySuperposition(candidates).fit(X, primitive.predict(X))
+    cases = {
+        "modulate + predict, 200 points": (
+            lambda: base.modulate(*via).predict(times),
+            lambda: primitive.predict(times),
+            3.0,
+        ),
+        f"modulate + predict, {n_long} points": (
+            lambda: base.modulate(*via).predict(long_times),
+            lambda: primitive.predict(long_times),
+            1.5,
+        ),
+        "superposition of 3 candidates, 200 points": (
+            lambda: superposition.predict(times),
+            lambda: primitive.predict(times),
+            4.0,
+        ),
+    }
     rows = []
-    for via_coef in VIA_COEF:
-        for fraction in (0.0, 0.1, 0.25, 0.5, 1.0):
-            # One ζ per output model: the fraction of that model's centre spacing.
-            modulator = base.set_params(via_coef=via_coef, threshold=fraction * spacing)
-            modulated = modulator.modulate(via_inputs, via_outputs).predict(times)
-            unchanged = modulator.modulate(via_inputs, on_trajectory).predict(times)
-            metrics = trajectory_metrics(
-                learned, modulated, via_outputs, via_outputs, extent
-            )
-            rows.append({
-                "letter": letter, "via_coef": via_coef, "ζ / spacing": fraction,
-                "Em": metrics["Em"],
-                "Em, via-points on the trajectory": modulation_error(
-                    learned, unchanged
-                ),
-                "St": metrics["St"],
-                "max step / learned": metrics["max step / learned"],
-            })
-    base.set_params(via_coef="global", threshold="auto")
+    for case, (numerator, denominator, target) in cases.items():
+        ratio, spread, (above, below) = interleaved_ratio(
+            numerator, denominator, rounds, *timing
+        )
+        rows.append(
+            {
+                "case": case,
+                "time [ms]": above,
+                "one predict [ms]": below,
+                "ratio": ratio,
+                "ratio IQR": spread,
+                "target": target,
+                "met": bool(ratio <= target),
+            }
+        )
     return rows
 
 
-def superposition_case(base, extent, repeat, min_time, data):
+def superposition_rows(base, X, y, extent):
     """Experiment IV: three candidates, one keypoint each; Eq. (23) variants."""
-    X, y, _ = data
     times = np.unique(X)[:, None]
     learned = base.predict(times)
     n = len(times)
-    # Candidates as Fig. 10: one keypoint each, at the via-points of Table VII.
     via_inputs, via_outputs = via_points(times, learned, extent)
     candidates = [
-        (f"c{u}", FrozenEstimator(base.modulate(via_inputs[u : u + 1],
-                                                via_outputs[u : u + 1])))
+        (
+            f"c{u}",
+            FrozenEstimator(
+                base.modulate(via_inputs[u : u + 1], via_outputs[u : u + 1])
+            ),
+        )
         for u in range(3)
     ]
-    superposition = TrajectorySuperposition(candidates).fit(X, y)
-    superposed_time = timing_ms(lambda: superposition.predict(times), repeat, min_time)
     # A return: the two times, a quarter of the duration apart or more, at which
     # the learned trajectory comes closest to itself. Candidate "b" must be at
     # time t2 where the trajectory is at t1; candidate "a" is pushed off at t1.
@@ -236,176 +301,236 @@ def superposition_case(base, extent, repeat, min_time, data):
     apart = np.abs(np.arange(n)[:, None] - np.arange(n)[None, :]) > n // 4
     gaps[~apart] = np.inf
     t1, t2 = np.unravel_index(np.argmin(gaps), gaps.shape)
-    normal = normals(learned)
     t3 = (t1 + t2) // 2 if abs(int(t1) - int(t2)) > n // 5 else (t1 + n // 2) % n
-    push = OFFSET * extent * normal
+    push = OFFSET * extent * normals(learned)
     returning = [
         ("a", base.modulate(times[[t1]], learned[[t1]] + push[[t1]])),
         ("b", base.modulate(times[[t2]], learned[[t1]])),
         ("c", base.modulate(times[[t3]], learned[[t3]] - push[[t3]])),
     ]
     returning = [(name, FrozenEstimator(m)) for name, m in returning]
+    cases = [("Fig. 10: 3 candidates, 1 keypoint each", candidates, "joint")]
+    label = f"a return (t={times[t1, 0]:.2f} s and {times[t2, 0]:.2f} s)"
+    cases += [(f"{label}, distance={d!r}", returning, d) for d in ("output", "joint")]
     fine = np.linspace(times.min(), times.max(), 4_000)[:, None]
-    candidate_step = max(
-        np.linalg.norm(np.diff(c.predict(fine), axis=0), axis=1).max()
-        for _, c in returning
-    )
-    rows = [{
-        "case": "Fig. 10: 3 candidates, 1 keypoint each (joint)",
-        "predict 200 [ms]": superposed_time,
-        "keypoint error / extent": float(
-            np.max(np.abs(superposition.predict(superposition.keypoint_inputs_)
-                          - superposition.keypoint_outputs_)) / extent
-        ),
-        "max step / candidates'": float(
-            np.linalg.norm(np.diff(superposition.predict(fine), axis=0), axis=1).max()
-            / max(np.linalg.norm(np.diff(c.predict(fine), axis=0), axis=1).max()
-                  for _, c in candidates)
-        ),
-        "St": smoothness(superposition.predict(times)),
-    }]
-    for distance in ("output", "joint"):
-        superposed = TrajectorySuperposition(returning, distance=distance).fit(X, y)
-        rows.append({
-            "case": f"a return (t={times[t1, 0]:.2f} s and {times[t2, 0]:.2f} s), "
-                    f"distance={distance!r}",
-            "predict 200 [ms]": timing_ms(
-                lambda s=superposed: s.predict(times), repeat, min_time
-            ),
-            "keypoint error / extent": float(
-                np.max(np.abs(superposed.predict(superposed.keypoint_inputs_)
-                              - superposed.keypoint_outputs_)) / extent
-            ),
-            "max step / candidates'": float(
-                np.linalg.norm(np.diff(superposed.predict(fine), axis=0), axis=1).max()
-                / candidate_step
-            ),
-            "St": smoothness(superposed.predict(times)),
-        })
+    rows = []
+    for case, members, distance in cases:
+        superposition = TrajectorySuperposition(members, distance=distance).fit(X, y)
+        largest = max(
+            np.linalg.norm(np.diff(c.predict(fine), axis=0), axis=1).max()
+            for _, c in members
+        )
+        result = refinement_test(
+            superposition.predict, times.min(), times.max(), n_points=REFINEMENT_POINTS
+        )
+        own = [
+            refinement_test(
+                c.predict, times.min(), times.max(), n_points=REFINEMENT_POINTS
+            )
+            for _, c in members
+        ]
+        reached = superposition.predict(superposition.keypoint_inputs_)
+        rows.append(
+            {
+                "case": case,
+                "keypoint error / extent": float(
+                    np.nanmax(np.abs(reached - superposition.keypoint_outputs_))
+                    / extent
+                ),
+                "max step / candidates'": float(
+                    np.linalg.norm(
+                        np.diff(superposition.predict(fine), axis=0), axis=1
+                    ).max()
+                    / largest
+                ),
+                "St": smoothness(superposition.predict(times)),
+                "velocity ratio": result.velocity_ratio,
+                "acceleration ratio": result.acceleration_ratio,
+                "RMS acceleration / candidates'": result.acceleration
+                / np.mean([r.acceleration for r in own]),
+                "RMS jerk / candidates'": result.jerk / np.mean([r.jerk for r in own]),
+            }
+        )
     return rows
+
+
+def summary_table(results):
+    """Means over the letters per source and method, and the ratios to KMP."""
+    means = results.groupby(["source", "method"], sort=False).mean(numeric_only=True)
+    rows = []
+    for (source, method), row in means.iterrows():
+        entry = {"source": source, "method": method}
+        entry |= {
+            k: row[k]
+            for k in (
+                "Em",
+                "RMS acceleration",
+                "RMS jerk",
+                "velocity ratio",
+                "acceleration ratio",
+            )
+        }
+        for kmp in ("KMP", KMP_TUNED):
+            reference = means.loc[(source, kmp)]
+            for column, short in (
+                ("RMS acceleration", "acc"),
+                ("RMS jerk", "jerk"),
+                ("Em", "Em"),
+                ("change RMS acceleration", "change acc"),
+                ("change RMS jerk", "change jerk"),
+            ):
+                entry[f"{short} / {kmp}"] = row[column] / reference[column]
+        rows.append(entry)
+    return pd.DataFrame(rows).set_index(["source", "method"])
+
+
+def targets_table(summary, results):
+    """Which targets the default T2FMP meets against each KMP line."""
+    rows = []
+    for source in summary.index.get_level_values(0).unique():
+        row = summary.loc[(source, "T2FMP")]
+        ours = results[(results.source == source) & (results.method == "T2FMP")]
+        exact = bool(ours["via error / extent"].max() <= 1e-6)
+        c2 = bool(
+            min(ours["velocity ratio"].min(), ours["acceleration ratio"].min()) >= 2.5
+        )
+        for kmp in ("KMP", KMP_TUNED):
+            rows.append(
+                {
+                    "source": source,
+                    "against": kmp,
+                    "via-points exact (<= 1e-6 extent)": exact,
+                    "refinement ratios >= 2.5 (every letter)": c2,
+                    "Em <= KMP's": bool(row[f"Em / {kmp}"] <= 1.0),
+                    "RMS acceleration <= 1.5x": bool(row[f"acc / {kmp}"] <= 1.5),
+                    "RMS jerk <= 1.5x": bool(row[f"jerk / {kmp}"] <= 1.5),
+                    "change: acceleration <= 1.5x": bool(
+                        row[f"change acc / {kmp}"] <= 1.5
+                    ),
+                    "change: jerk <= 1.5x": bool(row[f"change jerk / {kmp}"] <= 1.5),
+                }
+            )
+    return pd.DataFrame(rows).set_index(["source", "against"])
 
 
 def main(args):
     data_dir = shared_data_dir()
+    sources = ["embedded letters"]
+    if data_dir is not None and (data_dir / "2Dletters").is_dir() and not args.quick:
+        sources.append("PbDlib 2Dletters")
     letters = LETTERS[:2] if args.quick else LETTERS
-    repeat, min_time = (2, 0.005) if args.quick else (7, 0.05)
+    timing = (2, 0.005) if args.quick else (5, 0.05)
+    rounds = 2 if args.quick else 9
     n_demos = 4 if args.quick else 12
-    kmp_note = (
-        "KMP: `t2fmp_sklearn.baselines.KMPRegressor(10)` with its own via-point "
-        "update (`modulate`, via covariance 1e-6 I), the same via-points."
-        if KMPRegressor is not None
-        else "KMP columns skipped: `t2fmp_sklearn.baselines.KMPRegressor` is not "
-        "importable in this installation."
-    )
     writer = ResultsWriter.from_args(
         args,
         "modulation",
         "Tables VII and IX: via-point modulation and superposition of the T2FMP",
         notes=(
             "Via-points at 20 %, 50 % and 80 % of the duration, off the learned "
-            "trajectory by 10 % of the letter's extent along its normal, on "
-            "alternating sides. T2FMP: `TrajectoryModulator(Type2FuzzyRegressor(10))`, "
-            "default threshold ζ (0.25 x the median centre spacing), one row per "
-            "solution of Eq. (22) (`via_coef`; `global` is the default). "
-            "Tm = `modulate` + `predict` (200 points), median of repeated calls. "
-            "Em and St as in the paper (on the 200 time stamps); `max step / "
-            "learned` > 1 means the modulated trajectory moves faster than the "
-            "learned one ever does (a spike). The paper's Em and St come from its "
-            "own via-points (Fig. 8), which are not published: compare our rows "
-            "with each other and with KMP in the same run, not with the paper's "
-            "values. " + kmp_note
+            "T2FMP trajectory by 10 % of the letter's extent along its normal, on "
+            "alternating sides; the same via-points for every method. Each method "
+            "is compared with its own learned trajectory. RMS acceleration and jerk "
+            f"on {4 * REFINEMENT_POINTS} points of the demonstrated range; "
+            "refinement ratios: velocity and acceleration steps on "
+            f"{REFINEMENT_POINTS} over {4 * REFINEMENT_POINTS} points (4 for a C² "
+            "trajectory, about 1 for a jump); `change`: the modulated minus the "
+            "learned trajectory. Tm = `modulate` + `predict` (200 points), median "
+            "of repeated calls. The paper's Em and St come from its own via-points "
+            "(Fig. 8), which are not published: compare rows within a run."
         ),
     )
-    summary, speed_rows, zeta, superposition = [], [], [], []
-    source = None
-    for letter in progress(letters, "letters"):
-        X, y, groups, source = load_letter(letter, data_dir, args.seed, n_demos)
-        base, table, speed, extent = letter_case(
-            letter, (X, y, groups), args, repeat, min_time
-        )
-        writer.add_table(
-            table,
-            heading=f"Table VII, letter {letter}",
-            paper=paper_columns(letter, table),
-            notes=f"{len(np.unique(groups))} demonstrations ({source}); extent "
-                  f"{extent:.2f}.",
-        )
-        row = {"letter": letter}
-        row |= {f"Em {m}": table.loc[m, "Em"] for m in table.index}
-        if "KMP" in table.index:
-            row["Em(T2FMP) < Em(KMP)"] = bool(
-                table.loc["T2FMP global", "Em"] < table.loc["KMP", "Em"]
+    results, variants, speed, superposition = [], [], [], []
+    for source in sources:
+        for letter in progress(letters, f"letters ({source})"):
+            X, y, groups = load_letter(letter, source, data_dir, args.seed, n_demos)
+            fitted, via, extent, table, rows = letter_case(X, y, groups, args, timing)
+            writer.add_table(
+                table,
+                heading=f"Table VII, letter {letter} ({source})",
+                paper=paper_columns(letter, table),
+                notes=f"{len(np.unique(groups))} demonstrations; extent {extent:.2f}.",
+                float_format="{:.4g}",
             )
-            row["Tm(T2FMP) / Tm(KMP)"] = (
-                table.loc["T2FMP global", "Tm [ms]"] / table.loc["KMP", "Tm [ms]"]
-            )
-        summary.append(row)
-        for method, values in speed.items():
-            speed_rows.append({"letter": letter, "method": method, **values})
-        zeta += zeta_rows(base, np.unique(X)[:, None], letter, extent)
-        superposition += [
-            {"letter": letter, **r}
-            for r in superposition_case(base, extent, repeat, min_time, (X, y, groups))
-        ]
-    n_long = 2_000 if args.quick else 20_000
+            results += [
+                {"source": source, "letter": letter, "method": m, **r}
+                for m, r in table.to_dict("index").items()
+            ]
+            variants += [{"source": source, "letter": letter, **r} for r in rows]
+            if source == sources[-1]:
+                speed += [
+                    {"source": source, "letter": letter, **r}
+                    for r in speed_rows(fitted["T2FMP"], X, via, args, rounds, timing)
+                ]
+                superposition += [
+                    {"source": source, "letter": letter, **r}
+                    for r in superposition_rows(fitted["T2FMP"], X, y, extent)
+                ]
+    results = pd.DataFrame(results)
+    summary = summary_table(results)
     writer.add_table(
-        pd.DataFrame(summary).set_index("letter"),
-        heading="Table VII summary",
-        notes="Em of every method per letter; target: Em(T2FMP) < Em(KMP) on every "
-              "letter.",
+        summary,
+        heading="Summary: means over the letters, ratios to KMP in the same run",
+        notes="Targets: refinement ratios >= 2.5; RMS acceleration and jerk <= 1.5x "
+        "KMP's with Em <= KMP's. `change acc` and `change jerk`: those of the "
+        "change of the trajectory, which do not include the learned "
+        "primitive's own acceleration.",
+        float_format="{:.3g}",
     )
-    speed = pd.DataFrame(speed_rows).rename(
-        columns={"Tm long [ms]": f"Tm {n_long} [ms]"}
-    )
-    if KMPRegressor is not None:
-        kmp = speed[speed.method == "KMP"].set_index("letter")
-        for method in ("global", "tangent"):
-            ours = speed.method == method
-            for column in ("Tm 200 [ms]", f"Tm {n_long} [ms]"):
-                speed.loc[ours, f"{column} / KMP"] = (
-                    speed.loc[ours, column].to_numpy()
-                    / kmp.loc[speed.loc[ours, "letter"], column].to_numpy()
-                )
     writer.add_table(
-        speed.set_index(["letter", "method"]),
-        heading="Table IX: modulation time at 200 and 20 000 points",
-        notes=(
-            "Three via-points. `modulate` alone, `predict` alone, and both (Tm). "
-            "Targets: Tm 200 <= 0.3 ms and Tm 20 000 <= 3 ms (the paper, in MATLAB "
-            "on an i7-7700HQ: 1.3 ms and 1.9 ms with one via-point; KMP 0.83 s at "
-            "200 points and 17 s at 800). KMP predicts from its 200-entry database."
+        targets_table(summary, results),
+        heading="Targets met by the default T2FMP",
+    )
+    variants = pd.DataFrame(variants)
+    by_variant = variants.groupby(["source", "variant"], sort=False)
+    columns = [
+        "Em",
+        "RMS acceleration",
+        "RMS jerk",
+        "change RMS acceleration",
+        "change RMS jerk",
+        "velocity ratio",
+        "acceleration ratio",
+        "via error / extent",
+    ]
+    writer.add_table(
+        by_variant[columns]
+        .mean()
+        .join(
+            by_variant["own rules used"]
+            .sum()
+            .astype(int)
+            .rename("letters with own rules")
         ),
+        heading="Eq. (22): the solutions, smoothing and via_width (means over letters)",
+        notes="The default primitive of each letter, the same via-points. `letters "
+        "with own rules`: on how many letters some via-point got a rule of its "
+        "own (crisp solutions always; `smooth` when the learned rules cannot "
+        "follow the via-points).",
         float_format="{:.4g}",
     )
-    zeta = pd.DataFrame(zeta)
+    speed = pd.DataFrame(speed)
     writer.add_table(
-        zeta.groupby(["via_coef", "ζ / spacing"]).mean(numeric_only=True),
-        heading="Threshold ζ (Eq. 21) and the solution of Eq. (22)",
-        notes=(
-            "Means over the letters. ζ as a fraction of each output model's median "
-            "centre spacing (0: always insert; 1: nearly always replace). `Em, "
-            "via-points on the trajectory`: the same via-points moved onto the "
-            "learned trajectory (a modulation that should change nothing). "
-            "Defaults chosen from this table: `via_coef='global'` (lowest Em at every "
-            "ζ) and ζ = 0.25 x spacing (max step close to the learned one's at a "
-            "small Em cost)."
-        ),
+        speed.set_index(["source", "letter", "case"]),
+        heading="Table IX: speed, as ratios to one predict of the primitive",
+        notes=f"Median over {rounds} rounds of the ratio of median times measured in "
+        "turn (`OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1`); `one predict` is "
+        "`Type2FuzzyRegressor.predict` of the learned primitive on the same "
+        "inputs. The paper: 1.3 ms (200 points) and 1.9 ms (20 000), MATLAB "
+        "on an i7-7700HQ, one via-point.",
+        float_format="{:.3g}",
     )
     writer.add_table(
-        pd.DataFrame(superposition).set_index(["letter", "case"]),
+        pd.DataFrame(superposition).set_index(["source", "letter", "case"]),
         heading="Superposition (Experiment IV) and the distance of Eq. (23)",
-        notes=(
-            "Three frozen candidates, one keypoint each, 200 points; target: "
-            "predict <= 0.5 ms. `a return`: candidate a is pushed off the learned "
-            "trajectory at t1, candidate b must pass at t2 where the trajectory is "
-            "at t1 (the two times, a quarter of the duration apart or more, where "
-            "the learned trajectory comes closest to itself), candidate c is pushed "
-            "off in between. `max step / candidates'` on 4 000 points: the largest "
-            "step of the superposed trajectory over the candidates' largest: with "
-            "the printed output distance, candidate b takes the priority near t1, "
-            "away from its own keypoint, and the superposition jumps between the "
-            "candidates."
-        ),
+        notes="Three frozen candidates modulated from the default T2FMP, one "
+        "keypoint each. `a return`: candidate a is pushed off at t1, candidate "
+        "b must pass at t2 where the trajectory is at t1 (the two times, a "
+        "quarter of the duration apart or more, where the learned trajectory "
+        "comes closest to itself), candidate c is pushed off in between. `max "
+        "step / candidates'` on 4 000 points; RMS acceleration and jerk over "
+        "the candidates' mean.",
+        float_format="{:.4g}",
     )
     writer.write()
 

@@ -3,12 +3,16 @@
 1. Learn a T2FMP (10 clusters per output) from 12 embedded demonstrations of the
    letter S, wrapped in a `TrajectoryModulator` without via-points.
 2. Modulate it, without refitting, through three via-points pushed off the learned
-   trajectory, and print how exactly they are met and how much the trajectory
-   moved (Em) for each solution of Eq. (22).
-3. Superpose three candidates, each modulated through one of the via-points: the
-   superposed trajectory passes through all three keypoints.
+   trajectory, for each solution of Eq. (22), and print how exactly they are met,
+   how much the trajectory moved (Em) and how much acceleration and jerk the
+   change itself adds (the default "smooth" spreads it over the rules' ranges of
+   influence; the crisp via rules of the other solutions concentrate it).
+3. Read the velocity and acceleration of the modulated trajectory analytically
+   (`predict_derivatives`), at a via-point too.
+4. Superpose three candidates, each modulated through one of the via-points: the
+   superposed trajectory passes through all three keypoints, and is C² as well.
 
-Set T2FMP_EXAMPLES_PLOT=1 to draw the trajectories (needs matplotlib).
+Set T2FMP_EXAMPLES_PLOT=1 to draw the trajectories and speeds (needs matplotlib).
 """
 
 import os
@@ -19,7 +23,12 @@ from sklearn.frozen import FrozenEstimator
 
 from t2fmp_sklearn import Type2FuzzyRegressor
 from t2fmp_sklearn.datasets import make_letter_demos
-from t2fmp_sklearn.metrics import modulation_error, smoothness
+from t2fmp_sklearn.metrics import (
+    modulation_error,
+    refinement_test,
+    rms_acceleration,
+    rms_jerk,
+)
 from t2fmp_sklearn.primitives import (
     VIA_COEF,
     TrajectoryModulator,
@@ -31,6 +40,7 @@ learned = TrajectoryModulator(Type2FuzzyRegressor(10, random_state=0))
 learned.fit(X, y, groups=groups)
 t = np.unique(X)[:, None]
 original = learned.predict(t)
+fine = np.linspace(t.min(), t.max(), 4000)
 
 # Three via-points at 20 %, 50 % and 80 % of the duration, 2 units off.
 via_t = t[[40, 100, 160]]
@@ -39,20 +49,25 @@ via_xy = learned.predict(via_t) + [[2.0, 0.0], [0.0, -2.0], [-2.0, 0.0]]
 rows = []
 for via_coef in VIA_COEF:
     modulated = learned.set_params(via_coef=via_coef).modulate(via_t, via_xy)
-    trajectory = modulated.predict(t)
+    change = modulated.predict(fine[:, None]) - learned.predict(fine[:, None])
+    ratios = refinement_test(modulated.predict, t.min(), t.max(), n_points=1000)
     rows.append(
         {
             "via_coef": via_coef,
             "max via-point error": np.abs(modulated.predict(via_t) - via_xy).max(),
-            "Em": modulation_error(original, trajectory),
-            "St": smoothness(trajectory),
+            "Em": modulation_error(original, modulated.predict(t)),
+            "change: RMS acceleration": rms_acceleration(change, fine),
+            "change: RMS jerk": rms_jerk(change, fine),
+            "refinement ratio": min(ratios.velocity_ratio, ratios.acceleration_ratio),
         }
     )
 print(pd.DataFrame(rows).set_index("via_coef").to_string(float_format="{:.3g}".format))
-learned.set_params(via_coef="global")
+learned.set_params(via_coef="smooth")
 modulated = learned.modulate(via_t, via_xy)
-print("replaced learned rules per output (-1: inserted):")
-print(modulated.replaced_rules_)
+
+# Velocity and acceleration references for a controller, exact at the via-points.
+Y, velocity, acceleration = modulated.predict_derivatives(via_t)
+print("velocity at the via-points:\n", velocity[:, :, 0].round(2))
 
 # Superposition: one candidate per via-point, prefit (frozen).
 candidates = [
@@ -62,8 +77,11 @@ candidates = [
 superposition = TrajectorySuperposition(candidates).fit(X, y)
 superposed = superposition.predict(t)
 error = np.abs(superposition.predict(via_t) - via_xy).max()
-print(f"superposition: largest keypoint error {error:.2e}, "
-      f"St {smoothness(superposed):.3f}")
+ratios = refinement_test(superposition.predict, t.min(), t.max(), n_points=1000)
+print(
+    f"superposition: largest keypoint error {error:.2e}, refinement ratios "
+    f"{ratios.velocity_ratio:.2f} and {ratios.acceleration_ratio:.2f}"
+)
 
 
 def plot():
@@ -72,14 +90,23 @@ def plot():
     except ImportError:
         print('Plotting needs matplotlib: pip install "t2fmp-sklearn[plot]"')
         return
-    fig, axes = plt.subplots(1, 2, figsize=(9, 4))
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4))
     axes[0].plot(*original.T, "k:", label="learned")
     axes[0].plot(*modulated.predict(t).T, "r-", label="modulated")
     axes[1].plot(*superposed.T, "b-", label="superposed")
-    for ax in axes:
+    for ax in axes[:2]:
         ax.plot(*via_xy.T, "ko", mfc="none", label="via-points")
         ax.set_aspect("equal", adjustable="datalim")
         ax.legend()
+    for name, estimator in [
+        ("learned", learned),
+        ("modulated", modulated),
+        ("superposed", superposition),
+    ]:
+        speed = estimator.predict_derivatives(fine[:, None], order=1)[1][..., 0]
+        axes[2].plot(fine, np.linalg.norm(speed, axis=1), label=name)
+    axes[2].set(xlabel="t [s]", ylabel="speed")
+    axes[2].legend()
     plt.show()
 
 

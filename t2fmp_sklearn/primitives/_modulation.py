@@ -10,20 +10,20 @@ The steps of Algorithm 2 live in three modules: the via-points and their checks
 This module holds the estimator.
 
 Exact pass-through (EQUATIONS.md, section 11.1). Eq. (16) would give every other
-rule an upper membership ``Δμ_j > 0`` at ``ŝ``, so the output would miss ``ξ̂``.
-Two resolutions are available:
+rule an upper membership ``Δμ_j > 0`` at ``ŝ``, so a new rule's local output alone
+would not make the output ``ξ̂``. Two resolutions are available:
 
-- ``via_coef="smooth"`` (default): the via rule has the membership of its nearest
-  learned rule (softening included), moved to ``ŝ``; it blends with its
-  neighbours like a learned rule, and the output meets ``ξ̂`` through equality
-  constraints on the least squares of Eq. (22). The modulated model is as smooth
-  as the learned one (C∞ for the default interval construction, whatever ``m``).
-- the other ``via_coef``: *pinned* crisp via rules (``Type2FuzzyModel.pinned``):
-  the spreads of all rules are multiplied by ``1 - Σ_pinned μ(s)``, so that at
-  ``ŝ`` the output is the pinned rule's local output, which Eq. (22) makes pass
-  through ``ξ̂`` (C∞ for ``m <= 2``).
-
-A via rule has ``Δμ = 0`` and no output variance in the band of Eq. (19).
+- ``via_coef="smooth"`` (default): no rule is added; the coefficients of the
+  learned rules change by least squares under the equality constraints
+  ``ξ(ŝ_i) = ξ̂_i`` (Eq. (18) is linear in them). The modulated model has the
+  learned antecedents, so it is exactly as smooth as the learned one (C∞ for the
+  default interval construction). Via-points closer together than the rules
+  resolve get crisp rules of their own instead, as below.
+- the other ``via_coef``: a *pinned* crisp rule per via-point
+  (``Type2FuzzyModel.pinned``): the spreads of all rules are multiplied by
+  ``1 - Σ_pinned μ(s)``, so that at ``ŝ`` the output is the pinned rule's local
+  output, which Eq. (22) makes pass through ``ξ̂`` (C∞ for ``m <= 2``). A via rule
+  has ``Δμ = 0`` and no output variance in the band of Eq. (19).
 
 References
 ----------
@@ -80,17 +80,20 @@ class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
 
     ``fit`` fits the primitive (a clone of ``estimator``) on the demonstrations and
     modulates its type-2 fuzzy models so that the trajectory passes through the
-    via-points ``(ŝ(i), ξ̂(i))``: per output, Eqs. (20)-(21) replace the nearest
-    learned rule (within ``ζ``) or insert a rule centred at the via-point, Step 2
-    gives it the nearest rule's range of influence, and Eq. (22) the coefficients.
+    via-points ``(ŝ(i), ξ̂(i))``. With the default ``via_coef="smooth"`` the
+    coefficients of the learned rules change by least squares (Eq. (22) read as
+    the least change of the learned trajectory and of its second derivative)
+    under the constraint that the output meets the via-points; with the other
+    solutions, per output, Eqs. (20)-(21) replace the nearest learned rule (within
+    ``ζ``) or insert a crisp rule centred at the via-point, Step 2 gives it the
+    nearest rule's range of influence, and Eq. (22) its coefficients.
     :meth:`modulate` applies new via-points to the learned models without
     refitting (the real-time path) and returns a new fitted modulator.
 
     The trajectory passes exactly (to rounding) through every via-point, also at
-    the ends and beyond the demonstrated inputs, and stays as smooth as the learned
-    one: with the default ``via_coef="smooth"`` the adaptation spreads over the via
-    rule's range of influence, with the least divergence from the learned
-    trajectory for a given change of its acceleration (see Notes).
+    the ends and beyond the demonstrated inputs, and stays C²: with the default the
+    change spreads over the learned rules' ranges of influence around each
+    via-point, as KMP's over its kernel (see Notes).
 
     Parameters
     ----------
@@ -117,11 +120,12 @@ class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
     via_coef : {"smooth", "global", "min_divergence", "tangent", "nearest", \
             "min_norm"}, default="smooth"
         The solution of the under-determined Eq. (22) (see
-        :mod:`~t2fmp_sklearn.primitives._via_coefficients`). ``"smooth"``: soft via
-        rules, every rule's coefficients by least squares on the learned
-        trajectory with a penalty on the change of its second derivative, the
-        via-points as equality constraints. The others use crisp (pinned) via
-        rules whose local model passes through the via-point: ``"global"``
+        :mod:`~t2fmp_sklearn.primitives._via_coefficients`). ``"smooth"``: the
+        learned rules' coefficients by least squares on the learned trajectory
+        with a penalty on the change of its second derivative, the via-points as
+        equality constraints (crisp rules of their own only for via-points closer
+        together than the rules resolve). The others add a crisp (pinned) rule
+        per via-point whose local model passes through it: ``"global"``
         re-estimates the kept rules too; ``"min_divergence"``, ``"tangent"``,
         ``"nearest"`` and ``"min_norm"`` leave them as learned (Algorithm 2 as
         printed; ``"min_norm"`` is the minimum-norm solution of Eq. (22), in
@@ -152,21 +156,22 @@ class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
     estimator_ : estimator
         The fitted primitive (shared, not copied, by :meth:`modulate`).
     models_ : list of Type2FuzzyModel
-        The modulated model of each output: the kept learned rules, then one rule
-        per distinct via-point that fixes this output.
+        The modulated model of each output: with ``"smooth"``, the learned rules
+        with new coefficients; with crisp via rules, the kept learned rules, then
+        one rule per distinct via-point that fixes this output.
     via_inputs_ : ndarray of shape (n_via, n_features)
         The via-point inputs applied.
     via_outputs_ : ndarray of shape (n_via, n_outputs)
         The via-point outputs applied (NaN where free).
     via_rules_ : ndarray of shape (n_outputs, n_via) of int
         Index in ``models_[r]`` of the rule of via-point ``i``; -1 where the output
-        is free.
+        is free or the via-point has no rule of its own (``"smooth"``).
     nearest_rules_ : ndarray of shape (n_outputs, n_via) of int
         Index of the learned rule nearest to via-point ``i`` (Eq. (20)), whose norm
-        matrices the new rule took; -1 where free.
+        matrices its rule took; -1 where it has none.
     replaced_rules_ : ndarray of shape (n_outputs, n_via) of int
         Index of the learned rule that via-point ``i`` replaced (Eq. (21)); -1 where
-        it was inserted or the output is free.
+        none was replaced.
     threshold_ : ndarray of shape (n_outputs,)
         ``ζ`` of each output model.
     n_outputs_ : int
@@ -195,9 +200,11 @@ class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
     trajectory. The printed Algorithm 2 is ``via_coef="min_norm"`` with a
     primitive ``Type2FuzzyRegressor(**PAPER_PARAMETERS)``.
 
-    The cost of :meth:`modulate` is one membership evaluation on a 200-point
-    reference grid and a small linear system per output (cvxpy only with
-    ``via_constraints``).
+    The cost of :meth:`modulate` is, with ``"smooth"``, a membership evaluation at
+    the via inputs and a linear system of the size of the via set (the learned
+    least squares are inverted once); with crisp via rules, the rules packed
+    again, a membership evaluation on the reference grid and a small linear
+    system per output (cvxpy only with ``via_constraints``).
 
     References
     ----------
@@ -499,7 +506,7 @@ class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
         return_std : bool, default=False
             Also return the band of Eq. (19) of the modulated models (the via
             rules carry no output variance: it pinches at each via-point with
-            crisp via rules and narrows there with ``"smooth"``).
+            crisp via rules; ``"smooth"`` keeps the learned band).
 
         Returns
         -------
