@@ -143,18 +143,25 @@ def modulation_reference(models, X, n_grid=None, stack=None):
         design=None,
         grams=None,
     )
+    return _with_learned_least_squares(reference, models, stack)
+
+
+def _with_learned_least_squares(reference, models, stack):
+    """The reference with ``B`` and ``BᵀB / n``, ``CᵀC / n`` of the learned rules."""
+    inputs = reference.inputs
     weights, _ = weights_and_outputs(stack, inputs)
-    design = design_rows(weights, standardised(reference, inputs), centres, real)
-    everyone = list(range(len(models)))
+    design = design_rows(
+        weights, standardised(reference, inputs), reference.centres, reference.real
+    )
     curvature, _ = curvature_rows(
         design,
         np.zeros(design.shape[:2]),
-        everyone,
+        list(range(len(models))),
         models,
         inputs,
         reference,
-        derivatives[2] if not uniform else None,
-        real,
+        reference.hessians,
+        reference.real,
     )
     grams = np.stack(
         [design.transpose(0, 2, 1) @ design, curvature.transpose(0, 2, 1) @ curvature],
