@@ -110,7 +110,8 @@ class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
         Outputs ``ξ̂(i)``. NaN leaves that output free at that via-point (e.g. fix
         a position, not a velocity): that output's model ignores the via-point.
     threshold : "auto", float or array-like of shape (n_outputs,), default="auto"
-        ``ζ`` of Eq. (21), in the units of the inputs: a via-point replaces its
+        ``ζ`` of Eq. (21), in the units of the inputs, for crisp via rules (every
+        ``via_coef`` but ``"smooth"``, and its fall-back): a via-point replaces its
         nearest learned rule when their inputs are at most ``ζ`` apart (Euclidean
         distance), and is inserted otherwise; one value for all output models, or
         one per output. ``"auto"``: per output model, ``0.25`` times the median
@@ -131,8 +132,8 @@ class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
         printed; ``"min_norm"`` is the minimum-norm solution of Eq. (22), in
         standardised inputs).
     via_width : float, default=1.0
-        Range of influence of a via rule relative to its nearest learned rule
-        (its norm matrices are divided by ``via_width²``); 1 is Step 2 of
+        Range of influence of a crisp via rule relative to its nearest learned
+        rule (its norm matrices are divided by ``via_width²``); 1 is Step 2 of
         Algorithm 2. Smaller values confine the adaptation to a narrower
         neighbourhood of the via-point (less divergence, more acceleration).
     smoothing : float, default=0.1
