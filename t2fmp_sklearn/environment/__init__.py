@@ -7,7 +7,8 @@ Notation: a point cloud ``P`` of ``N_P`` points, ``N_E`` fuzzy clusters with cen
 """
 
 from ._classifier import EnvironmentClassifier, distance_losses
-from ._fmpec import FMPEC, CollisionPlane, FMPECConvergenceWarning
+from ._fmpec import FMPEC, FMPECConvergenceWarning
+from ._planes import CollisionPlane
 
 __all__ = [
     "FMPEC",

@@ -17,11 +17,9 @@ from t2fmp_sklearn.environment import (
     EnvironmentClassifier,
     FMPECConvergenceWarning,
 )
-from t2fmp_sklearn.environment._fmpec import (
-    _plane_normal,
-    _scaled_regressor,
-    _supporting_rows,
-)
+from t2fmp_sklearn.environment._planes import _plane_normal
+from t2fmp_sklearn.environment._reidentification import _supporting_rows
+from t2fmp_sklearn.environment._shape import _scaled_regressor
 from t2fmp_sklearn.fuzzy import refit_consequents
 from t2fmp_sklearn.fuzzy._model import type2_weights
 
@@ -148,6 +146,11 @@ def _extent(trajectory):
     return float(np.ptp(trajectory, axis=0).max())
 
 
+def dense_inputs(X, n=20001):
+    """Inputs far denser than the evaluation inputs, over the same range."""
+    return np.linspace(X.min(), X.max(), n)[:, None]
+
+
 # ---------------------------------------------------------------------------
 # Collision-free results
 # ---------------------------------------------------------------------------
@@ -168,10 +171,13 @@ SCENES = [
 ]
 
 
+@pytest.mark.parametrize("regulation", ["minimal", "paper"])
 @pytest.mark.parametrize(("name", "keep_shape"), SCENES)
-def test_result_is_collision_free_by_gamma_and_by_clearance(name, keep_shape):
+def test_result_is_collision_free_by_gamma_and_by_clearance(
+    name, keep_shape, regulation
+):
     X, y, groups, cloud, clean, _ = scene(name)
-    fmpec = fitted(name, keep_shape)
+    fmpec = fitted(name, keep_shape, regulation=regulation)
     env = fmpec.environment_
     tree = cKDTree(clean)
     # The scene is a real test: the original trajectory collides.
@@ -183,13 +189,16 @@ def test_result_is_collision_free_by_gamma_and_by_clearance(name, keep_shape):
     np.testing.assert_array_equal(regulated, fmpec.trajectory_)
     scores = env.score_samples(regulated)
     np.testing.assert_allclose(scores, fmpec.scores_)
-    assert scores.min() >= 1.0 and fmpec.min_score_ == pytest.approx(scores.min())
-    assert tree.query(regulated)[0].min() > CLEARANCE
+    # min_score_ is a certified lower bound of Γ along the whole path.
+    dense = fmpec.predict(dense_inputs(X))
+    assert 1.0 <= fmpec.min_score_ <= env.score_samples(dense).min()
+    assert fmpec.min_score_ <= scores.min()
+    assert tree.query(dense)[0].min() > CLEARANCE
 
 
 @pytest.mark.parametrize("name", ["disk", "sphere", "torus", "letter"])
 def test_ends_move_only_through_the_regulated_rules(name):
-    fmpec = fitted(name)
+    fmpec = fitted(name, regulation="paper")
     shift = np.linalg.norm(
         fmpec.trajectory_[[0, -1]] - fmpec.original_trajectory_[[0, -1]], axis=1
     )
@@ -221,11 +230,34 @@ def test_straight_line_towards_the_origin_uses_the_fallback_plane():
     assert cKDTree(scene("disk")[4]).query(fmpec.trajectory_)[0].min() > CLEARANCE
 
 
+@cache
+def wall_scene(shift):
+    """``(X, y, groups, wall, environment)``: the bent line across a thin 2-D wall.
+
+    The wall is the segment x = ``shift``, |y| <= 1; its collision area is a slab
+    about 0.008 thick, less than the step of 300 evaluation inputs (0.013).
+    """
+    X, y, groups = _curve_demos(2, (-2, -0.3), (2, 0.3), 0.2)
+    wall = make_point_cloud("wall", 1500, random_state=0)[:, :2][:, ::-1]
+    wall = wall + [shift, 0.0]
+    return X, y, groups, wall, EnvironmentClassifier(20, random_state=0).fit(wall)
+
+
 def test_single_colliding_point_uses_the_fallback_plane():
-    # The letter crosses the thin shell of a small sphere at one evaluation point
-    # (a == b): β points away from the nearest cluster centre.
-    fmpec = fitted("letter 3-D", max_iter=1)
+    # The line crosses the thin wall at one evaluation point, and nowhere between
+    # evaluation points (a == b): β points away from the nearest cluster centre.
+    X, y, groups, _, env = wall_scene(0.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FMPECConvergenceWarning)
+        fmpec = FMPEC(
+            Type2FuzzyRegressor(8, random_state=0),
+            env,
+            origin=[0.0, 1.6],
+            evaluation_inputs=300,
+            max_iter=1,
+        ).fit(X, y, groups=groups)
     plane = fmpec.planes_[0]
+    assert np.sum(fmpec.environment_.score_samples(fmpec.original_trajectory_) < 1) == 1
     assert plane.first == plane.last and plane.degenerate
     point = fmpec.original_trajectory_[plane.first]
     centres = fmpec.environment_.cluster_centers_
@@ -233,7 +265,6 @@ def test_single_colliding_point_uses_the_fallback_plane():
     np.testing.assert_allclose(
         plane.normal, (point - nearest) / np.linalg.norm(point - nearest)
     )
-    assert fitted("letter 3-D").converged_
 
 
 def test_evaluation_inputs_as_a_number_of_points():
@@ -340,8 +371,9 @@ def test_first_plane_geometry(name):
 
 @pytest.mark.parametrize("name", ["disk", "c", "sphere", "torus"])
 def test_regulated_local_outputs_lie_on_the_origin_side_of_the_projection(name):
+    # The paper's Step C: bounds on the local models (Eqs. (33)-(37)).
     X, y, groups, *_ = scene(name)
-    fmpec = fitted(name, max_iter=1)
+    fmpec = fitted(name, max_iter=1, regulation="paper")
     plane = fmpec.planes_[0]
     beta, gamma = plane.normal, plane.offset
     bounded = np.abs(beta) >= 0.1 * np.abs(beta).max()
@@ -492,12 +524,25 @@ def test_parameters_are_not_modified():
     assert not hasattr(t2fmp, "models_") and t2fmp.consequent == "global"
     assert fmpec.environment_ is env
     np.testing.assert_array_equal(env.cluster_centers_, centres)
-    assert fmpec.original_estimator_.consequent == "local"
-    kept = FMPEC(t2fmp, env, origin=origin, consequent=None, max_iter=1)
+    # The minimal regulation keeps the estimator as the user set it ...
+    assert fmpec.original_estimator_.get_params() == t2fmp.get_params()
+    # ... the paper's Step C identifies it as printed, with local consequents.
+    paper = FMPEC(t2fmp, env, origin=origin, regulation="paper", max_iter=1)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FMPECConvergenceWarning)
-        kept.fit(X, y, groups=groups)
-    assert kept.original_estimator_.consequent == "global"
+        paper.fit(X, y, groups=groups)
+    params = paper.original_estimator_.get_params()
+    assert (params["consequent"], params["interval"], params["softening"]) == (
+        "local",
+        "clip",
+        0.0,
+    )
+    chosen = FMPEC(t2fmp, env, origin=origin, consequent="local", max_iter=1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FMPECConvergenceWarning)
+        chosen.fit(X, y, groups=groups)
+    assert chosen.original_estimator_.consequent == "local"
+    assert chosen.original_estimator_.interval == t2fmp.interval
 
 
 def test_environment_from_a_cloud_and_through_clone():
