@@ -434,6 +434,7 @@ class FMPEC(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
                 f"The environment has {environment.n_features_in_} dimensions but y "
                 f"has {n_outputs} position coordinates."
             )
+        classifier_form(environment)  # the certificate needs the fuzzy classifier
         return environment
 
     def _evaluation_inputs(self, X, groups):

@@ -13,11 +13,14 @@ Steps B-C of [1]:
   linear in the changes and as smooth in ``s`` as the weights: the regulated
   trajectory is as smooth as the learnt one (C∞ for the default memberships);
 - the objective is a weighted mean of ``‖δξ(s)‖²`` over reference inputs (the
-  evaluation inputs, refined): ``v(s) = 1 + (d(s) / (ρ W))^4``, with ``d(s)`` the
-  distance of the learnt trajectory at ``s`` to the nearest point found in
-  collision so far, ``W`` its extent and ``ρ`` = :data:`NEAR_FRACTION`, so that the
-  learnt path far from every collision stays where it is, and the path near them
-  moves as the planes need;
+  evaluation inputs, refined): ``v(s) = 1 + min(d(s) / (ρ W), 4)^4``, with
+  ``d(s)`` the distance of the learnt trajectory at ``s`` to the obstacle (the
+  nearest point found in collision so far, or on the core of the collision area,
+  :func:`~t2fmp_sklearn.environment._certification.core_surface`), ``W`` its
+  extent and ``ρ`` = :data:`NEAR_FRACTION`: the learnt path a fifth of its extent
+  or more from the obstacle weighs 257 times more than the path at the obstacle,
+  so that it stays where it is, and the path near the obstacle moves as the
+  planes need;
 - the constraints are ``βᵀ (ξ(s) + δξ(s)) + γ >= 0`` for every plane at the inputs
   of its colliding segment (the plane bounds of Eqs. (31)-(37) put on the output
   instead of on the local models), the estimator's own constraints on the changed
@@ -52,13 +55,15 @@ from ..fuzzy._model import ModelStack
 #: Reference inputs of the objective: at least this many along the trajectory.
 _MIN_REFERENCE = 256
 
-#: ``ρ``: the distance to a collision, in units of the trajectory's extent, from
+#: ``ρ``: the distance to the obstacle, in units of the trajectory's extent, from
 #: which the weight of the deviation grows (as the fourth power of the distance).
 NEAR_FRACTION = 0.05
 
-#: Distances beyond ``_FAR ρ W`` weigh as that one (a weight of 10^4): the
-#: program stays well conditioned.
-_FAR = 10.0
+#: Distances beyond ``_FAR ρ W`` (a fifth of the extent) weigh as that one,
+#: ``1 + 4^4 = 257``: every point clearly away from the collisions counts alike,
+#: so that the change is pushed towards them rather than merely away from the
+#: farthest points.
+_FAR = 4.0
 
 #: Ridge of the objective relative to its trace: changes that move no reference
 #: point (the lower and upper weights are nearly proportional) stay bounded.
@@ -290,6 +295,10 @@ class MinimalRegulation:
     inputs : ndarray of shape (n_points, n_inputs)
         The evaluation inputs, in trajectory order: the first and last are pinned,
         and their refinement is the reference of the objective.
+    obstacle : ndarray of shape (n_obstacle, n_outputs) or None, default=None
+        Points of the obstacle (the core surface of the collision area) for the
+        distances of the objective's weights; the points found in collision are
+        added with the planes.
     constraints : sequence of constraint objects, default=()
         The estimator's own constraints, imposed on the changed local models.
     input_range : ndarray of shape (2, n_inputs) or None, default=None
@@ -332,7 +341,7 @@ class MinimalRegulation:
         self.hits = np.vstack([self.hits, hits])
 
     def weights(self):
-        """``v(s) = 1 + (d(s) / (ρ W))^4`` of the reference inputs."""
+        """``v(s) = 1 + min(d(s) / (ρ W), 4)^4`` of the reference inputs."""
         distance = self.obstacle
         if self.hits.shape[0]:
             distance = np.minimum(distance, cKDTree(self.hits).query(self.learnt)[0])
