@@ -2,8 +2,10 @@
 
 Each section is a function ``section(context) -> (title, table, notes)`` as in
 :mod:`t2fmp_sklearn._demo`: it fits on embedded data (the demo letter, an obstacle
-cloud placed across it), regulates the trajectory with and without Step D, and
-draws a figure like Fig. 13 of [1] through ``context.figure``.
+cloud placed across it), regulates the trajectory with the minimal regulation
+(with and without Step D) and with the paper's Step C, and draws a figure like
+Fig. 13 of [1] through ``context.figure``: every trajectory over the cloud, with
+its segments that collide or are not certified free marked.
 
 References
 ----------
@@ -16,19 +18,38 @@ import warnings
 
 import numpy as np
 import pandas as pd
-from scipy.spatial import cKDTree
 
 from ..datasets import make_letter_demos, make_point_cloud
 from ..fuzzy import Type2FuzzyRegressor
 from ._classifier import EnvironmentClassifier
 from ._fmpec import FMPEC
+from ._path_metrics import FREE_MARGIN, regulation_report
 
-#: Rows of the section tables, and the colours of their trajectories.
+#: Rows of the section tables: FMPEC parameters and the colour of the trajectory.
 _VARIANTS = {
-    "original T2FMP": "k",
-    "FMPEC": "orange",
-    "FMPEC + Step D": "r",
+    "original T2FMP": (None, "k"),
+    "FMPEC": ({}, "tab:orange"),
+    "FMPEC + Step D": ({"keep_shape": True}, "tab:red"),
+    "FMPEC, paper's Step C": ({"regulation": "paper"}, "tab:purple"),
 }
+
+#: Columns of the tables, in order (the report of ``_path_metrics``).
+_COLUMNS = [
+    "certified min Γ",
+    "converged",
+    "clearance",
+    "free part moved / W",
+    "max change / W",
+    "length ratio",
+    "self-crossings",
+    "velocity ratio",
+    "acceleration ratio",
+    "RMS acceleration",
+    "RMS jerk",
+    "iterations",
+    "time [ms]",
+    "scale ω",
+]
 
 
 def _letter_scene(context, dim, shape, outliers):
@@ -51,7 +72,7 @@ def _letter_scene(context, dim, shape, outliers):
     y = y / 10.0
     if dim == 3:
         y = y @ np.array([[1.0, 0.0], [0.0, np.cos(0.6)], [0.0, np.sin(0.6)]]).T
-    t2fmp = Type2FuzzyRegressor(8, consequent="local", random_state=context.seed)
+    t2fmp = Type2FuzzyRegressor(8, random_state=context.seed)
     path = t2fmp.fit(X, y, groups=groups).predict(X[groups == 0])
     reach = np.minimum(
         np.linalg.norm(path - path[0], axis=1), np.linalg.norm(path - path[-1], axis=1)
@@ -68,81 +89,93 @@ def _letter_scene(context, dim, shape, outliers):
 
 
 def _regulate(context, X, y, groups, cloud, clean):
-    """The environment, the original and the two regulated trajectories, a table.
+    """The environment, the original and the regulated trajectories, a table.
 
     Returns
     -------
     env : EnvironmentClassifier
-    trajectories : dict
-        Row name -> trajectory at the evaluation inputs.
+    paths : dict
+        Row name -> (trajectory at the evaluation inputs, segment scores).
     table : pandas.DataFrame
-        Min Γ, clearance, iterations, time and scale of each trajectory.
+        The measures of :func:`~._path_metrics.regulation_report` per row.
     messages : list of str
         Convergence warnings raised.
     """
     start = time.perf_counter()
     env = EnvironmentClassifier(20, random_state=context.seed).fit(cloud)
     fit_time = time.perf_counter() - start
-    tree = cKDTree(clean)
-    rows, trajectories, messages = {}, {}, []
-    for name, keep_shape in (("FMPEC", False), ("FMPEC + Step D", True)):
-        fmpec = FMPEC(
-            Type2FuzzyRegressor(8, random_state=context.seed),
-            env,
-            keep_shape=keep_shape,
-        )
+    rows, paths, messages, learnt = {}, {}, [], None
+    for name, (params, _) in _VARIANTS.items():
+        if params is None:
+            continue
+        fmpec = FMPEC(Type2FuzzyRegressor(8, random_state=context.seed), env, **params)
         start = time.perf_counter()
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             fmpec.fit(X, y, groups=groups)
         elapsed = time.perf_counter() - start
-        messages += [str(w.message) for w in caught]
-        if not trajectories:
-            trajectories["original T2FMP"] = original = fmpec.original_trajectory_
-            rows["original T2FMP"] = _row(env, tree, original, original)
-        trajectories[name] = fmpec.trajectory_
+        messages += [f"{name}: {w.message}" for w in caught]
+        if learnt is None:  # the user's T2FMP: the reference of every row
+            learnt = fmpec.original_estimator_
+            report = regulation_report(fmpec, clean, learnt, learnt)
+            rows["original T2FMP"] = report
+            paths["original T2FMP"] = (
+                fmpec.original_trajectory_,
+                report["segment scores"],
+            )
+        report = regulation_report(fmpec, clean, learnt=learnt)
         rows[name] = {
-            **_row(env, tree, fmpec.trajectory_, original),
-            "iterations": fmpec.n_iter_,
+            **report,
             "converged": fmpec.converged_,
+            "iterations": fmpec.n_iter_,
             "time [ms]": 1e3 * elapsed,
             "scale ω": fmpec.scale_,
         }
-    table = pd.DataFrame(rows).T
+        paths[name] = (fmpec.trajectory_, fmpec.segment_scores_)
+    table = pd.DataFrame(rows).T.reindex(columns=_COLUMNS)
     table.index.name = "trajectory"
     table.attrs["environment time"] = fit_time
-    return env, trajectories, table, messages
-
-
-def _row(env, tree, trajectory, original):
-    """Quality of one trajectory: min Γ, clearance and change from the original."""
-    width = float(np.ptp(original, axis=0).max())
-    return {
-        "min Γ": float(env.score_samples(trajectory).min()),
-        "clearance": float(tree.query(trajectory)[0].min()),
-        "max change / W": float(
-            np.linalg.norm(trajectory - original, axis=1).max() / width
-        ),
-    }
+    return env, paths, table, messages
 
 
 def _notes(context, table, messages, what):
     """The notes line of a section."""
     failed = f" Warnings: {' | '.join(messages)}" if messages else ""
     return (
-        f"Letter {context.letter} (5 demonstrations x 300 points, T2FMP of 8 rules) "
-        f"crossing {what}; environment of 20 clusters, gain 2 (fitted in "
-        f"{1e3 * table.attrs['environment time']:.0f} ms); origin and anchor: the "
-        "start. min Γ >= 1: free; clearance: smallest distance to the shape's "
-        "points; W: the original's width. Step D keeps the shape (a copy scaled by "
-        f"ω about the start).{failed}"
+        f"Letter {context.letter} (5 demonstrations x 300 points, T2FMP of 8 rules, "
+        f"its defaults) crossing {what}; environment of 20 clusters, gain 2 "
+        f"(fitted in {1e3 * table.attrs['environment time']:.0f} ms); origin and "
+        "anchor: the start. Certified min Γ >= 1: the whole path is free, between "
+        "the evaluation inputs too; clearance: smallest distance to the shape's "
+        "points; W: the learnt path's width; free part: the learnt path at least "
+        f"{FREE_MARGIN:g} W from the shape (deviations and lengths against the "
+        "user's T2FMP, also for the paper's Step C, which identifies another); "
+        "velocity / acceleration ratio: the refinement test (about 4 for a C² "
+        "trajectory). Step D keeps the shape (a copy scaled by ω about the start)."
+        f"{failed}"
     )
+
+
+def _mark_collisions(ax, path, segment_scores, project=None):
+    """The segments of a path that collide or have no certificate, in magenta."""
+    project = (lambda points: points.T) if project is None else project
+    label = "colliding or not certified"
+    for k in np.flatnonzero(segment_scores < 1.0):
+        ax.plot(*project(path[k : k + 2]), color="m", lw=4, label=label, zorder=4)
+        label = None
+
+
+def _legend(ax):
+    """A legend with one entry per label."""
+    handles, labels = ax.get_legend_handles_labels()
+    unique = dict(zip(labels, handles, strict=True))
+    ax.legend(unique.values(), unique.keys(), loc="best", fontsize=7)
 
 
 def fmpec_2d_section(context):
     """FMPEC around a non-convex 2-D cloud with 10 % outliers (Fig. 13 a-b)."""
     X, y, groups, cloud, clean = _letter_scene(context, 2, "c", 0.1)
-    env, trajectories, table, messages = _regulate(context, X, y, groups, cloud, clean)
+    env, paths, table, messages = _regulate(context, X, y, groups, cloud, clean)
 
     def draw(plt):
         low = np.minimum(cloud.min(axis=0), y.min(axis=0)) - 0.2
@@ -151,16 +184,22 @@ def fmpec_2d_section(context):
             np.linspace(low[0], high[0], 200), np.linspace(low[1], high[1], 200)
         )
         score = env.score_samples(np.c_[grid[0].ravel(), grid[1].ravel()])
-        fig, axes = plt.subplots(1, 3, figsize=(13, 4.6), sharex=True, sharey=True)
-        for ax, (name, colour) in zip(axes, _VARIANTS.items(), strict=True):
-            ax.scatter(*cloud.T, s=1, c="c")
+        fig, axes = plt.subplots(1, 4, figsize=(17, 4.8), sharex=True, sharey=True)
+        learnt = paths["original T2FMP"][0]
+        for ax, (name, (_, colour)) in zip(axes, _VARIANTS.items(), strict=True):
+            ax.scatter(*cloud.T, s=1, c="c", label="point cloud")
             ax.contour(*grid, score.reshape(grid[0].shape), [1.0], colors="k")
-            path = trajectories[name]
-            ax.plot(*path.T, color=colour, lw=2)
-            colliding = path[env.score_samples(path) < 1.0]
-            ax.plot(*colliding.T, "m.", ms=4)
-            ax.plot(*path[0], "go", ms=8)
-            ax.set(title=name, aspect="equal", xlabel="x", ylabel="y")
+            ax.plot([], [], "k-", lw=1, label="Γ = 1 (boundary)")
+            path, segment_scores = paths[name]
+            if name != "original T2FMP":
+                ax.plot(*learnt.T, "--", color="0.5", lw=1, label="learnt T2FMP")
+            ax.plot(*path.T, color=colour, lw=2, label=name)
+            _mark_collisions(ax, path, segment_scores)
+            ax.plot(*path[0], "go", ms=8, label="start (origin, anchor)")
+            certified = table.loc[name, "certified min Γ"]
+            ax.set(aspect="equal", xlabel="x", ylabel="y")
+            ax.set_title(f"{name}\ncertified min Γ = {certified:.2f}", fontsize=9)
+            _legend(ax)
         fig.tight_layout()
         return fig
 
@@ -172,25 +211,30 @@ def fmpec_2d_section(context):
 def fmpec_3d_section(context):
     """FMPEC around a 3-D surface cloud (a rabbit of ellipsoids, Fig. 13 c-d)."""
     X, y, groups, cloud, clean = _letter_scene(context, 3, "bunny_like", 0.0)
-    env, trajectories, table, messages = _regulate(context, X, y, groups, cloud, clean)
+    env, paths, table, messages = _regulate(context, X, y, groups, cloud, clean)
 
     def draw(plt):
-        points = np.vstack([cloud, *trajectories.values()])
+        points = np.vstack([cloud, *(path for path, _ in paths.values())])
         low, high = points.min(axis=0), points.max(axis=0)
-        fig = plt.figure(figsize=(13, 4.6))
-        for i, (name, colour) in enumerate(_VARIANTS.items()):
-            ax = fig.add_subplot(1, 3, i + 1, projection="3d")
-            ax.scatter(*cloud[::4].T, s=1, c="c")
-            path = trajectories[name]
-            ax.plot(*path.T, color=colour, lw=2)
-            colliding = path[env.score_samples(path) < 1.0]
-            ax.plot(*colliding.T, "m.", ms=4)
-            ax.plot(*path[0][:, None], "go", ms=6)
-            ax.set(title=name, xlabel="x", ylabel="y", zlabel="z")
+        learnt = paths["original T2FMP"][0]
+        fig = plt.figure(figsize=(17, 4.8))
+        for i, (name, (_, colour)) in enumerate(_VARIANTS.items()):
+            ax = fig.add_subplot(1, 4, i + 1, projection="3d")
+            ax.scatter(*cloud[::4].T, s=1, c="c", label="point cloud")
+            path, segment_scores = paths[name]
+            if name != "original T2FMP":
+                ax.plot(*learnt.T, "--", color="0.5", lw=1, label="learnt T2FMP")
+            ax.plot(*path.T, color=colour, lw=2, label=name)
+            _mark_collisions(ax, path, segment_scores)
+            ax.plot(*path[0][:, None], "go", ms=6, label="start (origin, anchor)")
+            certified = table.loc[name, "certified min Γ"]
+            ax.set_title(f"{name}\ncertified min Γ = {certified:.2f}", fontsize=9)
+            ax.set(xlabel="x", ylabel="y", zlabel="z")
             ax.set(xlim=(low[0], high[0]), ylim=(low[1], high[1]))
             ax.set(zlim=(low[2], high[2]))
             ax.set_box_aspect(high - low)
             ax.view_init(elev=35, azim=-60)
+            _legend(ax)
         fig.tight_layout()
         return fig
 

@@ -660,16 +660,24 @@ def test_demo_sections_regulate_the_letter(tmp_path):
 
     plots = tmp_path / "figures"
     context = DemoContext(letter="G", seed=0, output_dir=plots)
+    rows = ["FMPEC", "FMPEC + Step D", "FMPEC, paper's Step C"]
     for section, figure in zip(fmpec_sections, ("fmpec_2d", "fmpec_3d"), strict=True):
         title, table, notes = section(context)
         assert "FMPEC" in title and "Letter G" in notes
-        assert list(table.index) == ["original T2FMP", "FMPEC", "FMPEC + Step D"]
-        assert table.loc["original T2FMP", "min Γ"] < 1.0
-        for row in ("FMPEC", "FMPEC + Step D"):
+        assert list(table.index) == ["original T2FMP", *rows]
+        assert table.loc["original T2FMP", "certified min Γ"] < 1.0
+        for row in rows:
             assert table.loc[row, "converged"]
-            assert table.loc[row, "min Γ"] >= 1.0
+            assert table.loc[row, "certified min Γ"] >= 1.0
             assert table.loc[row, "clearance"] > CLEARANCE
+        # The minimal regulation: C² (with Step D too), the free part kept.
+        for row in rows[:2]:
+            assert table.loc[row, "velocity ratio"] > 3.5
+            assert table.loc[row, "acceleration ratio"] > 3.5
+        assert table.loc["FMPEC", "free part moved / W"] <= 0.02
         assert table.loc["FMPEC + Step D", "scale ω"] < 1.0
+        # The paper's Step C, on the printed clipped memberships: velocity jumps.
+        assert table.loc["FMPEC, paper's Step C", "velocity ratio"] < 2.0
         try:
             import matplotlib  # noqa: F401
         except ImportError:

@@ -1,0 +1,147 @@
+"""What a regulated trajectory is measured by: free part, length, crossings, smoothness.
+
+Used by the FMPEC sections of ``t2fmp demo`` and by ``benchmarks/
+bench_environment.py``, so that both report the same quantities:
+
+- the certified check (:mod:`~t2fmp_sklearn.environment._certification`) of the
+  learnt and the regulated path;
+- the clearance: the smallest distance of the path to the clean point cloud;
+- the free-part deviation: the largest distance between the regulated and the
+  learnt trajectory at the inputs where the learnt path is clearly free (at least
+  :data:`FREE_MARGIN` of its extent from the clean cloud), in units of the extent;
+- the length ratio and the self-crossings of the path (a polyline of the dense
+  sampling, in the plane of the learnt path's two principal axes);
+- the refinement test (:func:`~t2fmp_sklearn.metrics.refinement_test`) and the RMS
+  acceleration and jerk of the regulated ``predict``.
+"""
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ..metrics import refinement_test
+from ._certification import check_path, classifier_form
+
+#: Learnt points this far from the obstacle, in units of the trajectory's extent,
+#: are clearly free.
+FREE_MARGIN = 0.2
+
+#: Dense inputs of the measured paths, and points of the refinement test.
+_N_DENSE, _N_REFINEMENT = 2001, 1000
+
+# Segment pairs per chunk of the crossing count.
+_CHUNK = 1 << 18
+
+
+def path_length(path):
+    """Length of a polyline, ndarray of shape (n_points, n_dims)."""
+    return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+
+
+def plane_frame(path):
+    """The two principal axes of a path's points, ndarray of shape (2, n_dims)."""
+    if path.shape[1] == 2:
+        return np.eye(2)
+    return np.linalg.svd(path - path.mean(axis=0), full_matrices=False)[2][:2]
+
+
+def self_crossings(path, frame):
+    """Proper crossings between non-adjacent segments of a path seen in a plane.
+
+    Parameters
+    ----------
+    path : ndarray of shape (n_points, n_dims)
+    frame : ndarray of shape (2, n_dims)
+        The plane (:func:`plane_frame` of a reference path).
+
+    Returns
+    -------
+    n_crossings : int
+    """
+    flat = path @ frame.T
+    start, step = flat[:-1], np.diff(flat, axis=0)
+    i, j = np.triu_indices(start.shape[0], k=2)
+    count = 0
+    for chunk in range(0, i.size, _CHUNK):
+        a, b = i[chunk : chunk + _CHUNK], j[chunk : chunk + _CHUNK]
+        r, s, gap = step[a], step[b], start[b] - start[a]
+        cross = r[:, 0] * s[:, 1] - r[:, 1] * s[:, 0]
+        safe = np.where(cross == 0.0, 1.0, cross)
+        t = (gap[:, 0] * s[:, 1] - gap[:, 1] * s[:, 0]) / safe
+        u = (gap[:, 0] * r[:, 1] - gap[:, 1] * r[:, 0]) / safe
+        inside = (t > 0.0) & (t < 1.0) & (u > 0.0) & (u < 1.0)
+        count += int(np.sum(inside & (cross != 0.0)))
+    return count
+
+
+def free_deviation(learnt, regulated, clean, margin=FREE_MARGIN):
+    """Largest deviation where the learnt path is clearly free, over its extent.
+
+    Parameters
+    ----------
+    learnt, regulated : ndarray of shape (n_points, n_dims)
+        The two trajectories at the same inputs.
+    clean : ndarray of shape (n_cloud, n_dims)
+        The obstacle's points (without outliers).
+    margin : float, default=FREE_MARGIN
+        Distance from the obstacle, in units of the extent.
+
+    Returns
+    -------
+    deviation : float
+        NaN when no learnt point is that far.
+    """
+    extent = float(np.ptp(learnt, axis=0).max())
+    free = cKDTree(clean).query(learnt)[0] >= margin * extent
+    if not free.any():
+        return float("nan")
+    return float(np.linalg.norm(regulated - learnt, axis=1)[free].max() / extent)
+
+
+def regulation_report(fmpec, clean, regressor=None, learnt=None):
+    """The measures of one trajectory of a fitted FMPEC (module docstring).
+
+    Parameters
+    ----------
+    fmpec : FMPEC
+        Fitted, on a single (time) input.
+    clean : ndarray of shape (n_cloud, n_outputs)
+        The obstacle's points (without outliers).
+    regressor : Type2FuzzyRegressor or None, default=None
+        The trajectory to measure; None: the regulated one (``fmpec.estimator_``).
+    learnt : Type2FuzzyRegressor or None, default=None
+        The reference of the deviations, lengths and crossings; None: the learnt
+        T2FMP of ``fmpec`` (``original_estimator_``). The user's own T2FMP when
+        ``fmpec`` identified another (``regulation="paper"``).
+
+    Returns
+    -------
+    report : dict
+    """
+    regressor = fmpec.estimator_ if regressor is None else regressor
+    learnt_model = fmpec.original_estimator_ if learnt is None else learnt
+    env = fmpec.environment_
+    inputs = fmpec.evaluation_inputs_
+    check = check_path(regressor, env, classifier_form(env), inputs)
+    low, high = float(inputs.min()), float(inputs.max())
+    dense = np.linspace(low, high, _N_DENSE)[:, None]
+    learnt = learnt_model.predict(dense)
+    path = regressor.predict(dense)
+    frame = plane_frame(learnt)
+    smooth = refinement_test(regressor.predict, low, high, n_points=_N_REFINEMENT)
+    extent = float(np.ptp(learnt, axis=0).max())
+    return {
+        "certified": check.certified,
+        "certified min Γ": check.min_score,
+        "min Γ at points": float(check.scores.min()),
+        "clearance": float(cKDTree(clean).query(path)[0].min()),
+        "free part moved / W": free_deviation(learnt, path, clean),
+        "max change / W": float(np.linalg.norm(path - learnt, axis=1).max() / extent),
+        "length ratio": path_length(path) / path_length(learnt),
+        "self-crossings": self_crossings(path, frame),
+        "self-crossings (learnt)": self_crossings(learnt, frame),
+        "velocity ratio": smooth.velocity_ratio,
+        "acceleration ratio": smooth.acceleration_ratio,
+        "RMS acceleration": smooth.acceleration,
+        "RMS jerk": smooth.jerk,
+        "segment scores": check.segment_scores,
+    }
