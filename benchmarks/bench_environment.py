@@ -24,31 +24,26 @@ methods and the exact nearest-point rule:
 Sections (``--sections``): ``classification`` (the table above, one section per
 cloud, and a summary against the targets), ``subsample`` (the measurement behind
 the default ``max_samples``, and fits of 10^5 and 10^6 points), ``fmpec`` (the
-collision avoidance of Experiment VI, Fig. 13: FMPEC's time, iterations and the
-clearance of its trajectories on 2-D and 3-D scenes, with and without Step D, and
-the measurements behind its defaults).
+collision avoidance of Experiment VI, Fig. 13, in :mod:`_fmpec_section`: whether
+FMPEC's paths are certified free, how far they moved, their smoothness, length,
+self-crossings and time, for the minimal regulation and the paper's Step C, with
+and without Step D; written to its own results file, ``bench_environment_fmpec``).
 """
 
-import time
 import warnings
 from contextlib import nullcontext
 
 import numpy as np
 import pandas as pd
+from _fmpec_section import fmpec_section
 from _harness import ResultsWriter, progress, run_main, shared_data_dir, time_callable
 from scipy.spatial import cKDTree
 from sklearn.mixture import GaussianMixture
 from sklearn.svm import SVR
 from threadpoolctl import threadpool_limits
 
-from t2fmp_sklearn import Type2FuzzyRegressor
-from t2fmp_sklearn.datasets import (
-    LETTERS,
-    load_point_cloud,
-    make_letter_demos,
-    make_point_cloud,
-)
-from t2fmp_sklearn.environment import FMPEC, EnvironmentClassifier
+from t2fmp_sklearn.datasets import load_point_cloud, make_point_cloud
+from t2fmp_sklearn.environment import EnvironmentClassifier
 
 N_CLUSTERS = 20  # the paper's N_E and GMM components
 GAIN = 2.0  # the paper's λ
@@ -418,376 +413,6 @@ def subsample_section(args, writer):
     )
 
 
-# ---------------------------------------------------------------------------
-# FMPEC: collision avoidance (Experiment VI, Fig. 13)
-# ---------------------------------------------------------------------------
-
-FMPEC_RULES = 8  # rules per output model of the T2FMP
-FMPEC_DEMOS, FMPEC_POINTS = 5, 300  # the paper's trajectories have 300 points
-FMPEC_TARGET = 0.25  # seconds, FMPEC on a 300-point 3-D trajectory
-PAPER_FMPEC = (0.424, 0.680)  # the paper's FMPEC times (Experiment IX), seconds
-
-#: The variants behind FMPEC's defaults: (label, FMPEC parameters).
-FMPEC_VARIANTS = (
-    ("default (local, threshold 0.1)", {}),
-    ("dominant rules only (threshold 1, as printed)", {"membership_threshold": 1.0}),
-    ("global consequents", {"consequent": "global"}),
-    (
-        "global, dominant rules only",
-        {"consequent": "global", "membership_threshold": 1.0},
-    ),
-    ("origin = start (default origin)", {"origin": None}),
-)
-
-
-def _bent_demos(dim, start, end, bend, lift, seed):
-    """Noisy demonstrations of a bent line from ``start`` to ``end``."""
-    rng = np.random.default_rng(seed)
-    t = np.linspace(0.0, 1.0, FMPEC_POINTS)
-    start, end = np.asarray(start, float)[:dim], np.asarray(end, float)[:dim]
-    demos = []
-    for _ in range(FMPEC_DEMOS):
-        path = start + np.outer(t, end - start)
-        path[:, 1] += bend * np.sin(np.pi * t)
-        if dim == 3:
-            path[:, 2] += lift * np.sin(np.pi * t)
-        path += 0.03 * rng.standard_normal(dim) + 0.005 * rng.standard_normal(
-            path.shape
-        )
-        demos.append(path)
-    X = np.tile(t, FMPEC_DEMOS)[:, None]
-    return X, np.concatenate(demos), np.repeat(np.arange(FMPEC_DEMOS), FMPEC_POINTS)
-
-
-def _scaled_cloud(shape, scale, centre, outliers, seed, n_points=3000):
-    """(cloud, clean cloud) of a synthetic shape, scaled and moved."""
-    cloud, inliers = make_point_cloud(
-        shape,
-        n_points,
-        outlier_fraction=outliers,
-        random_state=seed,
-        return_inlier_mask=True,
-    )
-    cloud = centre + scale * cloud
-    return cloud, cloud[inliers]
-
-
-def _letter_scene(dim, shape, outliers, seed):
-    """The letter G (unit size; 3-D: in a tilted plane) and an obstacle on its far
-    part, as in Fig. 13."""
-    X, y, groups = make_letter_demos(
-        "G", n_demos=FMPEC_DEMOS, n_points=FMPEC_POINTS, random_state=seed
-    )
-    y = y / 10.0
-    if dim == 3:
-        y = y @ np.array([[1.0, 0.0], [0.0, np.cos(0.6)], [0.0, np.sin(0.6)]]).T
-    t2fmp = Type2FuzzyRegressor(FMPEC_RULES, consequent="local", random_state=seed)
-    trajectory = t2fmp.fit(X, y, groups=groups).predict(X[groups == 0])
-    far = trajectory[np.argmax(np.linalg.norm(trajectory - trajectory[0], axis=1))]
-    size = 0.15 if shape in ("disk", "sphere") else 0.25
-    return X, y, groups, *_scaled_cloud(shape, size, far, outliers, seed, 2000)
-
-
-def fmpec_scenes(args):
-    """Scenes ``(name, X, y, groups, cloud, clean, origin, step_d)``; data note."""
-    seed = args.seed
-    scenes = []
-    # name: (dim, start, end, bend, lift, shape, scale, outliers, origin)
-    # fmt: off
-    crossing = {
-        "disk (2-D, convex)":
-            (2, (-2, -0.3), (2, 0.3), 0.2, 0, "disk", 0.6, 0, (0, 1.6)),
-        "c (2-D, non-convex)": (2, (-2, -0.3), (2, 0.1), 0.2, 0, "c", 0.7, 0, (0, 1.6)),
-        "c, 10 % outliers": (2, (-2, -0.3), (2, 0.1), 0.2, 0, "c", 0.7, 0.1, (0, 1.6)),
-        "sphere (3-D, convex)":
-            (3, (-2, -0.3, 0), (2, 0.3, 0), 0.2, 0.1, "sphere", 0.6, 0, (0, 1.5, 0.5)),
-        "box (3-D, convex)":
-            (3, (-2, -0.3, 0), (2, 0.3, 0), 0.2, 0.1, "box", 0.5, 0, (0, 1.5, 1.0)),
-        "cup (3-D, non-convex)":
-            (3, (-2, -0.3, 0), (2, 0.3, 0), 0.2, 0.1, "cup", 0.6, 0, (0, 0, 2.0)),
-        "torus (3-D, non-convex)":
-            (3, (-2, 0.3, 0), (2, 0.5, 0), 0.1, 0, "torus", 0.7, 0, (0, -1.5, 0.8)),
-        "torus, 10 % outliers":
-            (3, (-2, 0.3, 0), (2, 0.5, 0), 0.1, 0, "torus", 0.7, 0.1, (0, -1.5, 0.8)),
-    }
-    # fmt: on
-    names = ("disk (2-D, convex)", "sphere (3-D, convex)") if args.quick else crossing
-    for name in names:
-        dim, start, end, bend, lift, shape, scale, outliers, origin = crossing[name]
-        X, y, groups = _bent_demos(dim, start, end, bend, lift, seed)
-        cloud, clean = _scaled_cloud(shape, scale, 0.0, outliers, seed)
-        scenes.append(
-            (name, X, y, groups, cloud, clean, np.array(origin, float), False)
-        )
-    letters = (
-        (("letter G, disk obstacle (2-D)", 2, "disk", 0.0),)
-        if args.quick
-        else (
-            ("letter G, disk obstacle (2-D)", 2, "disk", 0.0),
-            ("letter G, c obstacle, 10 % outliers (2-D)", 2, "c", 0.1),
-            ("letter G, sphere obstacle (3-D)", 3, "sphere", 0.0),
-        )
-    )
-    for name, dim, shape, outliers in letters:
-        scenes.append((name, *_letter_scene(dim, shape, outliers, seed), None, True))
-    folder = shared_data_dir()
-    bunny = None if folder is None else folder / "pointclouds-probreg" / "bunny-x.txt"
-    if bunny is not None and bunny.is_file() and not args.quick:
-        scan = load_point_cloud(bunny)
-        X, y, groups = _bent_demos(3, (-3, 0, 0), (3, 0.3, 0.2), 0.2, 0.2, seed)
-        scenes.append(
-            (
-                "bunny-x scan (3-D, real)",
-                X,
-                y,
-                groups,
-                scan,
-                scan,
-                np.array([0, 0, 3.0]),
-                False,
-            )
-        )
-        note = f"The real scan is read from `{bunny}` (not copied)."
-    else:
-        note = "Real bunny scan not used (quick run, or shared data absent)."
-    return scenes, note
-
-
-def _fmpec_fit(X, y, groups, env, origin, **params):
-    """A fitted FMPEC with the benchmark's T2FMP and a fitted environment."""
-    fmpec = FMPEC(
-        Type2FuzzyRegressor(FMPEC_RULES, random_state=0),
-        env,
-        origin=origin,
-        evaluation_inputs=FMPEC_POINTS,
-        **params,
-    )
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # non-convergence is reported in the table
-        return fmpec.fit(X, y, groups=groups)
-
-
-def _fmpec_row(fmpec, tree):
-    """Quality columns of one fitted FMPEC."""
-    original, regulated = fmpec.original_trajectory_, fmpec.trajectory_
-    extent = float(np.ptp(original, axis=0).max())
-    ends = np.linalg.norm(regulated[[0, -1]] - original[[0, -1]], axis=1)
-    return {
-        "iterations": fmpec.n_iter_,
-        "converged": fmpec.converged_,
-        "min Γ": fmpec.min_score_,
-        "clearance": float(tree.query(regulated)[0].min()),
-        "clearance (original)": float(tree.query(original)[0].min()),
-        "start shift / W": float(ends[0] / extent),
-        "end shift / W": float(ends[1] / extent),
-        "max change / W": float(
-            np.linalg.norm(regulated - original, axis=1).max() / extent
-        ),
-        "scale ω": fmpec.scale_,
-    }
-
-
-def _letter_sweep(args):
-    """FMPEC with and without Step D on every letter crossing a noisy C."""
-    rows = []
-    for letter in progress(LETTERS, "letters"):
-        X, y, groups = make_letter_demos(
-            letter, n_demos=FMPEC_DEMOS, n_points=FMPEC_POINTS, random_state=args.seed
-        )
-        y = y / 10.0
-        t2fmp = Type2FuzzyRegressor(FMPEC_RULES, consequent="local", random_state=0)
-        path = t2fmp.fit(X, y, groups=groups).predict(X[groups == 0])
-        reach = np.minimum(
-            np.linalg.norm(path - path[0], axis=1),
-            np.linalg.norm(path - path[-1], axis=1),
-        )
-        cloud, clean = _scaled_cloud("c", 0.25, path[np.argmax(reach)], 0.1, 0, 2000)
-        env = EnvironmentClassifier(N_CLUSTERS, gain=GAIN, random_state=args.seed)
-        env.fit(cloud)
-        tree = cKDTree(clean)
-        for keep_shape in (False, True):
-            start = time.perf_counter()
-            fmpec = _fmpec_fit(X, y, groups, env, None, keep_shape=keep_shape)
-            rows.append(
-                {
-                    "letter": letter,
-                    "Step D": keep_shape,
-                    "T [s]": time.perf_counter() - start,
-                    **_fmpec_row(fmpec, tree),
-                }
-            )
-    table = pd.DataFrame(rows)
-    summary = table.groupby("Step D").agg(
-        letters=("letter", "size"),
-        converged=("converged", "sum"),
-        median_iterations=("iterations", "median"),
-        median_T=("T [s]", "median"),
-        max_T=("T [s]", "max"),
-        median_clearance=("clearance", "median"),
-        not_converged=(
-            "letter",
-            lambda s: " ".join(s[~table.loc[s.index, "converged"]]) or "-",
-        ),
-    )
-    return summary.rename(
-        columns={
-            "median_iterations": "median iterations",
-            "median_T": "median T [s]",
-            "max_T": "max T [s]",
-            "median_clearance": "median clearance",
-            "not_converged": "not converged",
-        }
-    )
-
-
-def fmpec_section(args, writer):
-    """FMPEC on 2-D and 3-D scenes: time, iterations, Γ and true clearance."""
-    repeat = 1 if args.quick else 3
-    scenes, data_note = fmpec_scenes(args)
-    rows, variant_rows, first_fit = [], [], None
-    for name, X, y, groups, cloud, clean, origin, step_d in progress(scenes, "fmpec"):
-        tree = cKDTree(clean)
-        env = EnvironmentClassifier(N_CLUSTERS, gain=GAIN, random_state=args.seed)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            tl = time_callable(lambda env=env, c=cloud: env.fit(c), repeat=1, warmup=0)
-        if first_fit is None:  # the first fit of the process sets cvxpy up
-            start = time.perf_counter()
-            _fmpec_fit(X, y, groups, env, origin)
-            first_fit = time.perf_counter() - start
-        tc = time_callable(
-            lambda X=X, y=y, g=groups: Type2FuzzyRegressor(
-                FMPEC_RULES, consequent="local", random_state=0
-            ).fit(X, y, groups=g),
-            repeat=repeat,
-        )
-        for keep_shape in (False, True) if step_d else (False,):
-            timing = time_callable(
-                lambda X=X, y=y, g=groups, e=env, o=origin, k=keep_shape: _fmpec_fit(
-                    X, y, g, e, o, keep_shape=k
-                ),
-                repeat=repeat,
-                min_time=0.0,
-            )
-            fmpec = _fmpec_fit(X, y, groups, env, origin, keep_shape=keep_shape)
-            rows.append(
-                {
-                    "scene": name,
-                    "Step D": keep_shape,
-                    "N_P": len(cloud),
-                    "T FMPEC [s]": timing.median,
-                    "Tc T2FMP [s]": tc.median,
-                    "T / Tc": timing.median / tc.median,
-                    "Tl [s]": tl.median,
-                    **_fmpec_row(fmpec, tree),
-                }
-            )
-        if args.quick:
-            continue
-        for label, params in FMPEC_VARIANTS:
-            start = time.perf_counter()
-            fmpec = _fmpec_fit(
-                X,
-                y,
-                groups,
-                env,
-                params.get("origin", origin),
-                **{k: v for k, v in params.items() if k != "origin"},
-            )
-            elapsed = time.perf_counter() - start
-            variant_rows.append(
-                {
-                    "variant": label,
-                    "scene": name,
-                    "T [s]": elapsed,
-                    **_fmpec_row(fmpec, tree),
-                }
-            )
-    table = pd.DataFrame(rows).set_index(["scene", "Step D"])
-    writer.add_table(
-        table,
-        heading="FMPEC: collision avoidance of 300-point trajectories (Fig. 13)",
-        notes=(
-            f"T2FMP: `Type2FuzzyRegressor({FMPEC_RULES})` on {FMPEC_DEMOS} noisy "
-            f"demonstrations of {FMPEC_POINTS} points; FMPEC with its defaults "
-            "(local consequents, membership threshold 0.1, ψ = 5 % of the trajectory's "
-            "width W, max_iter 20), the origin p_o given per scene (the start for the "
-            "letters), checked at 300 evaluation inputs; environment "
-            f"`EnvironmentClassifier({N_CLUSTERS}, gain={GAIN})` fitted beforehand "
-            "(its time Tl apart). `T FMPEC` is `FMPEC.fit` end to end (T2FMP "
-            f"identification included), median of {repeat} after a warm-up; `Tc` the "
-            "T2FMP identification alone. `clearance` is the smallest distance of the "
-            "regulated trajectory to the clean cloud (kd-tree), `min Γ` the smallest "
-            "classifier value along it (≥ 1: free). Shifts and changes are in units of "
-            "W. The first FMPEC fit of the process took "
-            f"{first_fit:.3f} s (cvxpy's one-time set-up). {data_note}"
-        ),
-        float_format="{:.3g}",
-    )
-    three_d = table[[("3-D" in n) for n in table.index.get_level_values(0)]]
-    summary = pd.DataFrame(
-        {
-            "T FMPEC [s]": three_d["T FMPEC [s]"],
-            "T / target": three_d["T FMPEC [s]"] / FMPEC_TARGET,
-            "T / paper (0.424 s)": three_d["T FMPEC [s]"] / PAPER_FMPEC[0],
-            "converged": three_d["converged"],
-        }
-    )
-    writer.add_table(
-        summary,
-        heading="FMPEC speed on 3-D scenes against the target",
-        notes=(
-            f"Target: ≤ {FMPEC_TARGET} s end to end on a 300-point 3-D trajectory. The "
-            f"paper reports {PAPER_FMPEC[0]}-{PAPER_FMPEC[1]} s (MATLAB, Intel "
-            "i7-7700HQ, Experiment IX; each trajectory of Fig. 13 within 1 s): a "
-            "ratio across machines, for orientation only."
-        ),
-        float_format="{:.3g}",
-    )
-    if variant_rows:
-        variants = pd.DataFrame(variant_rows)
-        grouped = variants.groupby("variant", sort=False)
-        writer.add_table(
-            pd.DataFrame(
-                {
-                    "converged": grouped["converged"].sum().astype(int).astype(str)
-                    + f" / {len(scenes)}",
-                    "median iterations": grouped["iterations"].median(),
-                    "median T [s]": grouped["T [s]"].median(),
-                    "worst min Γ": grouped["min Γ"].min(),
-                    "median clearance": grouped["clearance"].median(),
-                    "median end shift / W": grouped["end shift / W"].median(),
-                }
-            ),
-            heading="FMPEC variants (without Step D) on the same scenes",
-            notes=(
-                "One fit each, max_iter 20. `global consequents`: the T2FMP's "
-                "default estimation, where all rules are refitted together in Step "
-                "C; `threshold 1`: only the dominant rules L_r,ab of the colliding "
-                "segment are regulated, as printed; `origin = start`: p_o left at "
-                "its default. These are the measurements behind FMPEC's defaults."
-            ),
-            float_format="{:.3g}",
-        )
-        writer.add_table(
-            variants.set_index(["variant", "scene"]),
-            heading="FMPEC variants, per scene",
-            float_format="{:.3g}",
-        )
-        writer.add_table(
-            _letter_sweep(args),
-            heading="FMPEC on every letter, a C with 10 % outliers across it",
-            notes=(
-                "The letter (unit size) of `make_letter_demos`, 5 demonstrations of "
-                f"{FMPEC_POINTS} points; a thick C of a quarter of the letter's size "
-                "(2000 points, 10 % outliers) centred on the point of the local-mode "
-                "reproduction farthest from both ends; origin and anchor: the start. "
-                "One fit per letter and mode."
-            ),
-            float_format="{:.3g}",
-        )
-
-
 SECTIONS = {
     "classification": classification_section,
     "subsample": subsample_section,
@@ -852,7 +477,9 @@ def main(args):
     with limit:
         for name in args.sections:
             SECTIONS[name](args, writer)
-    writer.write()
+    # The FMPEC section writes its own file: this one only holds the others.
+    if set(args.sections) - {"fmpec"}:
+        writer.write()
 
 
 if __name__ == "__main__":

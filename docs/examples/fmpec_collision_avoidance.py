@@ -3,22 +3,26 @@
 Learns a T2FMP from five noisy demonstrations, finds with
 :class:`~t2fmp_sklearn.environment.EnvironmentClassifier` (Eq. (29)) where its
 reproduction enters the collision area of a point cloud, and regulates it with
-:class:`~t2fmp_sklearn.environment.FMPEC` (Algorithm 3 of the paper), with and
-without Step D (keep the shape):
+:class:`~t2fmp_sklearn.environment.FMPEC` (Algorithm 3 of the paper): by default
+the least change of the learnt T2FMP that clears the obstacle, with and without
+Step D (keep the shape), and, for comparison, the paper's Step C:
 
-- 2-D: the letter G crossing a thick C (non-convex) with 10 % outliers, both
-  modes (origin and anchor at the start);
+- 2-D: the letter G crossing a thick C (non-convex) with 10 % outliers, every
+  mode (origin and anchor at the start);
 - 3-D: a bent line through a torus, pushed towards a sensor above it, without
   Step D (a copy of a line scaled about its start cannot pass an obstacle that
   lies between its start and its end).
 
-Prints one line per scene and mode: iterations, whether the result is free, the
-smallest Γ along it (>= 1: free), its clearance (smallest distance to the shape's
-points, the outliers excluded) and the time of ``FMPEC.fit`` (T2FMP included).
-Runs in a few seconds with no arguments and needs no data files.
+Prints one line per scene and mode: iterations, whether the whole path is
+certified free (between its evaluation inputs too), its certified min Γ (>= 1:
+free), its clearance (smallest distance to the shape's points, the outliers
+excluded), how far the learnt path moved where it is clearly free (at least a
+fifth of its width from the shape, in % of the width; a scaled copy with Step D
+moves everywhere) and the time of ``FMPEC.fit`` (T2FMP included). Runs in a few
+seconds with no arguments and needs no data files.
 
 Set ``T2FMP_EXAMPLES_PLOT=1`` (with matplotlib installed) to also draw the 2-D
-scene: the cloud, the boundary Γ = 1 and the three trajectories.
+scene: the cloud, the boundary Γ = 1 and the trajectories.
 """
 
 import os
@@ -31,6 +35,13 @@ from scipy.spatial import cKDTree
 from t2fmp_sklearn import Type2FuzzyRegressor
 from t2fmp_sklearn.datasets import make_letter_demos, make_point_cloud
 from t2fmp_sklearn.environment import FMPEC, EnvironmentClassifier
+
+#: Modes: label -> FMPEC parameters.
+MODES = {
+    "FMPEC": {},
+    "FMPEC+D": {"keep_shape": True},
+    "paper": {"regulation": "paper"},
+}
 
 
 def letter_scene():
@@ -58,37 +69,47 @@ def torus_scene():
     return X, y, np.repeat(np.arange(5), 300), cloud, cloud, np.array([0, -1.5, 0.8])
 
 
-def regulate(name, scene, modes=(False, True)):
-    """Fit the environment, then FMPEC in each mode (Step D or not); print rows."""
+def free_part_moved(learnt, regulated, clean):
+    """Largest move where the learnt path is a fifth of its width from the shape,
+    in % of the width."""
+    width = np.ptp(learnt, axis=0).max()
+    free = cKDTree(clean).query(learnt)[0] >= 0.2 * width
+    return 100 * np.linalg.norm(regulated - learnt, axis=1)[free].max() / width
+
+
+def regulate(name, scene, modes=tuple(MODES)):
+    """Fit the environment, then FMPEC in each mode; print one row per mode."""
     X, y, groups, cloud, clean, origin = scene
     env = EnvironmentClassifier(n_clusters=20, gain=2.0, random_state=0).fit(cloud)
     tree = cKDTree(clean)
-    results = {}
-    for keep_shape in modes:
+    dense = np.linspace(X.min(), X.max(), 2001)[:, None]
+    results, learnt = {}, None
+    for mode in modes:
         fmpec = FMPEC(
             Type2FuzzyRegressor(n_clusters=8, random_state=0),
             env,
             origin=origin,
-            keep_shape=keep_shape,
+            **MODES[mode],
         )
         start = time.perf_counter()
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # converged_ is printed instead
             fmpec.fit(X, y, groups=groups)
         elapsed = time.perf_counter() - start
-        if not keep_shape:
-            original = fmpec.original_trajectory_
+        if learnt is None:  # the user's T2FMP, kept by the default regulation
+            learnt = fmpec.original_estimator_.predict(dense)
             print(
                 f"{name:7s} {'original':>8s} {'':>5s} {'':>5s} "
-                f"{env.score_samples(original).min():6.2f} "
-                f"{tree.query(original)[0].min():9.3f}"
+                f"{env.score_samples(learnt).min():6.2f} "
+                f"{tree.query(learnt)[0].min():9.3f}"
             )
+        path = fmpec.predict(dense)
         print(
-            f"{name:7s} {'FMPEC+D' if keep_shape else 'FMPEC':>8s} {fmpec.n_iter_:5d} "
-            f"{fmpec.converged_!s:>5s} {fmpec.min_score_:6.2f} "
-            f"{tree.query(fmpec.trajectory_)[0].min():9.3f} {1e3 * elapsed:7.0f}"
+            f"{name:7s} {mode:>8s} {fmpec.n_iter_:5d} {fmpec.converged_!s:>5s} "
+            f"{fmpec.min_score_:6.2f} {tree.query(path)[0].min():9.3f} "
+            f"{free_part_moved(learnt, path, clean):8.2f} {1e3 * elapsed:7.0f}"
         )
-        results[keep_shape] = fmpec
+        results[mode] = fmpec
     return env, cloud, results
 
 
@@ -101,9 +122,10 @@ def plot(env, cloud, results):
     fig, ax = plt.subplots(figsize=(6, 6))
     ax.scatter(*cloud.T, s=1, c="c")
     ax.contour(xx, yy, gamma, levels=[1.0], colors="black")
-    ax.plot(*results[False].original_trajectory_.T, "k", label="original")
-    ax.plot(*results[False].trajectory_.T, color="orange", label="FMPEC")
-    ax.plot(*results[True].trajectory_.T, "r", label="FMPEC + Step D")
+    ax.plot(*results["FMPEC"].original_trajectory_.T, "k", label="learnt T2FMP")
+    ax.plot(*results["FMPEC"].trajectory_.T, color="orange", label="FMPEC")
+    ax.plot(*results["FMPEC+D"].trajectory_.T, "r", label="FMPEC + Step D")
+    ax.plot(*results["paper"].trajectory_.T, color="purple", label="paper's Step C")
     ax.set(aspect="equal", title="Collision avoidance (Γ = 1 in black)")
     ax.legend(loc="lower left")
     plt.show()
@@ -112,10 +134,10 @@ def plot(env, cloud, results):
 if __name__ == "__main__":
     print(
         f"{'scene':7s} {'mode':>8s} {'iter':>5s} {'free':>5s} {'min Γ':>6s} "
-        f"{'clearance':>9s} {'time[ms]':>7s}"
+        f"{'clearance':>9s} {'moved%':>8s} {'time[ms]':>7s}"
     )
     fitted = regulate("letter", letter_scene())
-    regulate("torus", torus_scene(), modes=(False,))
+    regulate("torus", torus_scene(), modes=("FMPEC",))
     if os.environ.get("T2FMP_EXAMPLES_PLOT") == "1":
         try:
             import matplotlib  # noqa: F401

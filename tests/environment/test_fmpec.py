@@ -643,15 +643,18 @@ def test_example_prints_free_regulated_trajectories(monkeypatch, capsys):
         ("letter", "original"),
         ("letter", "FMPEC"),
         ("letter", "FMPEC+D"),
+        ("letter", "paper"),
         ("torus", "original"),
         ("torus", "FMPEC"),
     ]
     for row in rows:
         if row[1] == "original":
             assert float(row[2]) < 1.0  # min Γ: the original collides
-        else:
-            free, min_gamma, clearance = row[-4], float(row[-3]), float(row[-2])
-            assert free == "True" and min_gamma >= 1.0 and clearance > CLEARANCE
+            continue
+        free, min_gamma, clearance, moved = row[3], *map(float, row[4:7])
+        assert free == "True" and min_gamma >= 1.0 and clearance > CLEARANCE
+        if row[1] == "FMPEC":  # the default keeps the clearly free part
+            assert moved <= 2.0
 
 
 def test_demo_sections_regulate_the_letter(tmp_path):
