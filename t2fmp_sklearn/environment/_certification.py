@@ -269,6 +269,8 @@ class PathCheck(NamedTuple):
         The inputs between evaluation points found in collision.
     colliding_points : ndarray of shape (n_found, n_outputs)
         The trajectory there.
+    colliding_segments : ndarray of shape (n_found,) of int
+        The evaluation segment ``k`` (between inputs ``k`` and ``k + 1``) of each.
     min_score : float
         The lowest ``Γ`` found if some point collides; otherwise the certified
         lower bound of ``Γ`` along the whole path (``>= 1`` iff ``certified``).
@@ -283,6 +285,7 @@ class PathCheck(NamedTuple):
     inner: np.ndarray
     colliding_inputs: np.ndarray
     colliding_points: np.ndarray
+    colliding_segments: np.ndarray
     min_score: float
     certified: bool
     n_evaluations: int
@@ -415,11 +418,12 @@ def check_path(regressor, environment, form, inputs, max_depth=MAX_DEPTH):
             np.minimum.at(bound, pieces.parent, piece_bound)
             break
         np.minimum.at(bound, pieces.parent[~open_], piece_bound[~open_])
-        pieces, middle, Y, score = _split(
-            _subset(pieces, open_), regressor, environment
-        )
+        pieces = _subset(pieces, open_)
+        parents = pieces.parent
+        pieces, middle, Y, score = _split(pieces, regressor, environment)
         n_evaluations += middle.shape[0]
-        found.append((middle[score < 1.0], Y[score < 1.0]))
+        hit = score < 1.0
+        found.append((middle[hit], Y[hit], parents[hit]))
     colliding = np.isfinite(lowest)
     segment_scores = np.where(colliding, lowest, bound)
     free_ends = (scores[:-1] >= 1.0) & (scores[1:] >= 1.0)
@@ -432,6 +436,9 @@ def check_path(regressor, environment, form, inputs, max_depth=MAX_DEPTH):
         inner=inner,
         colliding_inputs=np.vstack([inputs[:0], *(f[0] for f in found)]),
         colliding_points=np.vstack([trajectory[:0], *(f[1] for f in found)]),
+        colliding_segments=np.concatenate(
+            [np.empty(0, dtype=int), *(f[2] for f in found)]
+        ),
         min_score=min_score,
         certified=bool(min_score >= 1.0),
         n_evaluations=n_evaluations,

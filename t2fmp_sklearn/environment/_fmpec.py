@@ -32,6 +32,7 @@ import warnings
 from numbers import Integral, Real
 
 import numpy as np
+from scipy.spatial import cKDTree
 from sklearn.base import (
     BaseEstimator,
     MetaEstimatorMixin,
@@ -46,7 +47,7 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 from ..fuzzy import Type2FuzzyRegressor, refit_consequents
 from ._certification import check_path, classifier_form, core_surface
 from ._classifier import EnvironmentClassifier
-from ._planes import _DEGENERATE, _memberships, colliding_indices, collision_plane
+from ._planes import _DEGENERATE, _memberships, colliding_runs, collision_plane
 from ._regulation import MinimalRegulation, PlaneConstraint, refined_inputs
 from ._reidentification import _accumulate_bounds, _bound_constraints, _demonstrations
 from ._shape import _scaled_regressor, _shape_scale
@@ -56,6 +57,10 @@ _DEFAULT_OFFSET_FRACTION = 0.05
 
 #: Constraint inputs of the minimal regulation per evaluation step of a segment.
 _PLANE_REFINEMENT = 2
+
+#: Two colliding runs are separate collisions (a plane each) when a point of the
+#: path between them is this far from the obstacle, in units of the extent.
+_SEPARATION = 0.2
 
 
 class FMPECConvergenceWarning(ConvergenceWarning):
@@ -81,8 +86,11 @@ class _Push:
         self.X, self.Y = X, Y
         self.input_range = np.stack([X.min(axis=0), X.max(axis=0)])
         self.minimal = fmpec.regulation == "minimal"
+        self.obstacle = core_surface(fmpec._form)
+        self._obstacle_tree = cKDTree(self.obstacle)
+        extent = float(np.ptp(fmpec.original_trajectory_, axis=0).max())
+        self._separation = _SEPARATION * extent
         if self.minimal:
-            self.obstacle = core_surface(fmpec._form)
             self.regulation = MinimalRegulation(
                 self.original,
                 self.inputs,
@@ -94,11 +102,23 @@ class _Push:
             self.demos = _demonstrations(self.original, X, Y)
             self.bounds = {}
 
+    def clear(self, points):
+        """Whether points are far from the obstacle (they separate collisions)."""
+        if points.shape[0] == 0:
+            return np.zeros(0, dtype=bool)
+        return self._obstacle_tree.query(points)[0] >= self._separation
+
     def _plane_constraint(self, plane, check):
         """``Λc`` at the inputs of ``[a, b]`` and the collisions found between."""
         segment = self.inputs[plane.first : plane.last + 1]
+        inside = (check.colliding_segments >= plane.first) & (
+            check.colliding_segments < plane.last
+        )
         inputs = np.vstack(
-            [refined_inputs(segment, _PLANE_REFINEMENT), check.colliding_inputs]
+            [
+                refined_inputs(segment, _PLANE_REFINEMENT),
+                check.colliding_inputs[inside],
+            ]
         )
         return PlaneConstraint(plane.normal, plane.offset, inputs)
 
@@ -107,14 +127,16 @@ class _Push:
         """The points found in collision on the checked path."""
         return np.vstack([trajectory[check.scores < 1.0], check.colliding_points])
 
-    def regulate(self, plane, check, trajectory):
-        """The regulated T2FMP under this plane and every earlier one."""
+    def regulate(self, planes, check, trajectory):
+        """The regulated T2FMP under these planes and every earlier one."""
         if self.minimal:
-            self.regulation.add(
-                self._plane_constraint(plane, check), self._hits(check, trajectory)
-            )
+            hits = self._hits(check, trajectory)
+            for plane in planes:
+                self.regulation.add(self._plane_constraint(plane, check), hits)
+                hits = hits[:0]
             return self.regulation.solve()
-        _accumulate_bounds(self.bounds, plane, self.Y, self.demos)
+        for plane in planes:
+            _accumulate_bounds(self.bounds, plane, self.Y, self.demos)
         constraints = _bound_constraints(self.bounds, self.demos.inputs)
         return refit_consequents(
             self.original,
@@ -585,41 +607,50 @@ class FMPEC(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
         extent = float(np.ptp(self.original_trajectory_, axis=0).max())
         regressor, trajectory = original, self.original_trajectory_
         check = self._check(original)
-        planes, scale, stop, offset = [], 1.0, None, self.plane_offset_
+        planes, n_iter, scale, stop = [], 0, 1.0, None
+        offset = self.plane_offset_
         while not check.certified:
-            if len(planes) == self.max_iter:
+            if n_iter == self.max_iter:
                 stop = f"max_iter={self.max_iter} iterations"
                 break
-            plane = collision_plane(
-                trajectory,
-                colliding_indices(check),
-                memberships,
-                context,
-                planes[-1] if planes else None,
-                offset,
-            )
+            new = [
+                collision_plane(
+                    trajectory, np.array(run), memberships, context, planes, offset
+                )
+                for run in self._runs(check, trajectory, push)
+            ]
             try:
                 if self.keep_shape:
-                    scale *= push.shape_step(scale, trajectory, plane, check)
+                    scale *= push.shape_step(scale, trajectory, new[0], check)
                     regressor = _scaled_regressor(original, scale, self.anchor_)
                 else:
-                    regressor = push.regulate(plane, check, trajectory)
+                    regressor = push.regulate(new, check, trajectory)
             except ValueError as error:  # the estimator's own constraints conflict
                 stop = f"a failed constrained fit ({error})"
                 break
-            planes.append(plane)
+            planes += new
+            n_iter += 1
             previous, trajectory = trajectory, regressor.predict(inputs)
             check = self._check(regressor)
             if np.abs(trajectory - previous).max() <= _DEGENERATE * extent:
                 # Every new bound was met already: push farther next time.
                 if offset >= extent:
-                    stop = f"{len(planes)} iterations (the trajectory stopped moving)"
+                    stop = f"{n_iter} iterations (the trajectory stopped moving)"
                     break
                 offset *= 2.0
         del self._form
-        self._set_result(regressor, trajectory, check, planes, scale, stop)
+        self._set_result(regressor, trajectory, check, planes, n_iter, scale, stop)
 
-    def _set_result(self, regressor, trajectory, check, planes, scale, stop):
+    def _runs(self, check, trajectory, push):
+        """``(a, b)`` of the colliding segments of this iteration (Step A).
+
+        Separate collisions get a plane each; Step D scales the whole trajectory by
+        one ``ω``, so it takes the first and last colliding points, as printed.
+        """
+        runs = colliding_runs(check, trajectory, push.clear)
+        return [(runs[0][0], runs[-1][1])] if self.keep_shape else runs
+
+    def _set_result(self, regressor, trajectory, check, planes, n_iter, scale, stop):
         """The fitted attributes of the regulation, and the warning of a failure."""
         self.estimator_ = regressor
         self.trajectory_ = trajectory
@@ -627,7 +658,7 @@ class FMPEC(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
         self.segment_scores_ = check.segment_scores
         self.min_score_ = check.min_score
         self.converged_ = check.certified
-        self.n_iter_ = len(planes)
+        self.n_iter_ = n_iter
         self.planes_ = planes
         self.scale_ = float(scale)
         if not self.converged_:

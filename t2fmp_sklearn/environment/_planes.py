@@ -168,6 +168,47 @@ def _plane_normal(first, last, origin, obstacle):
     return _orthogonal_to(_unit(np.ones_like(first))[0]), True
 
 
+def colliding_runs(check, trajectory, clear):
+    """The colliding segments of Step A: one ``[a, b]`` per separate collision.
+
+    Step A of [1] takes ``a`` and ``b`` as the first and last colliding points,
+    which for a path that meets the obstacle twice with a long free excursion in
+    between (a letter whose stroke goes into the obstacle, out to its end and
+    back) makes the whole excursion one segment to be pushed. Here the colliding
+    points (:func:`colliding_indices`) are split into runs of consecutive
+    indices, and two runs are kept apart when some point between them is
+    ``clear`` (far from the obstacle); otherwise (the inside of a shell, the
+    hollow of a C) they are merged.
+
+    Parameters
+    ----------
+    check : PathCheck
+        The certified check of the trajectory.
+    trajectory : ndarray of shape (n_points, n_outputs)
+        ``ξ`` at the evaluation inputs.
+    clear : callable
+        Maps points (n, n_outputs) to a boolean array (n,): far from the obstacle.
+
+    Returns
+    -------
+    runs : list of (int, int)
+        ``(a, b)`` of every separate collision, in trajectory order.
+    """
+    indices = colliding_indices(check)
+    breaks = np.flatnonzero(np.diff(indices) > 1)
+    runs = [
+        [int(run[0]), int(run[-1])] for run in np.split(indices, breaks + 1) if run.size
+    ]
+    merged = runs[:1]
+    for a, b in runs[1:]:
+        gap = trajectory[merged[-1][1] + 1 : a]
+        if np.any(clear(gap)):
+            merged.append([a, b])
+        else:
+            merged[-1][1] = b
+    return [tuple(run) for run in merged]
+
+
 def colliding_indices(check):
     """The evaluation points of Step A: in collision, or around a collision.
 
@@ -187,26 +228,28 @@ def colliding_indices(check):
     return np.union1d(np.flatnonzero(check.scores < 1.0), np.r_[inner, inner + 1])
 
 
-def collision_plane(trajectory, colliding, memberships, context, previous, offset):
+def collision_plane(trajectory, colliding, memberships, context, earlier, offset):
     """Steps A and B: the colliding segment, ``L_r,ab`` and the plane ``Λc``.
 
-    ``previous`` is the plane of the last iteration (or None): while the colliding
-    segments overlap, ``β`` keeps its side, so that a segment pushed past the line
-    of sight of ``p_o`` goes on instead of swinging back.
+    ``earlier`` are the planes of the earlier iterations: while the colliding
+    segment overlaps the latest of them that it overlaps, ``β`` keeps that plane's
+    side, so that a segment pushed past the line of sight of ``p_o`` goes on
+    instead of swinging back.
 
     Parameters
     ----------
     trajectory : ndarray of shape (n_points, n_outputs)
         ``ξ`` at the evaluation inputs.
     colliding : ndarray of int
-        :func:`colliding_indices`, not empty.
+        The colliding points (:func:`colliding_indices`, or the ends of a run of
+        :func:`colliding_runs`), not empty.
     memberships : list of ndarray of shape (n_rules_r, n_points)
         Type-1 memberships of every output model at the evaluation inputs.
     context : dict
         ``origin`` (``p_o``), ``centres`` (the environment's cluster centres, for
         the fallback of a degenerate ``Λ0``) and ``threshold`` (the membership
         threshold of the regulated rules).
-    previous : CollisionPlane or None
+    earlier : list of CollisionPlane
     offset : float
         ``ψ``.
 
@@ -220,12 +263,8 @@ def collision_plane(trajectory, colliding, memberships, context, previous, offse
     centres = context["centres"]
     nearest = centres[np.argmin(np.sum((centres - middle) ** 2, axis=1))]
     normal, degenerate = _plane_normal(first, last, context["origin"], nearest)
-    if (
-        previous is not None
-        and a <= previous.last
-        and previous.first <= b
-        and normal @ previous.normal < 0.0
-    ):
+    overlapping = [p for p in earlier if a <= p.last and p.first <= b]
+    if overlapping and normal @ overlapping[-1].normal < 0.0:
         normal = -normal
     support = -float(normal @ first)  # Λ1 through ξ(a), and ξ(b) as β ⊥ chord
     dominant, rules = zip(

@@ -11,7 +11,10 @@ from scipy.spatial import cKDTree
 from test_fmpec import dense_inputs, fitted, scene
 
 from t2fmp_sklearn import Type2FuzzyRegressor
-from t2fmp_sklearn.environment import FMPEC
+from t2fmp_sklearn.datasets import make_letter_demos, make_point_cloud
+from t2fmp_sklearn.environment import FMPEC, EnvironmentClassifier
+from t2fmp_sklearn.environment._certification import PathCheck
+from t2fmp_sklearn.environment._planes import colliding_runs
 from t2fmp_sklearn.environment._regulation import (
     ChangeBasis,
     least_distance,
@@ -210,3 +213,63 @@ def test_estimator_constraints_hold_on_the_changed_local_models():
     ends = np.array([[1.0, X.min()], [1.0, X.max()]])
     for coef in (model.lower_coef, model.upper_coef):
         assert np.all(ends @ coef.T >= -0.6 - 1e-7)
+
+
+# ---------------------------------------------------------------------------
+# Separate collisions (Step A)
+# ---------------------------------------------------------------------------
+
+
+def _check_with(colliding, n_points=20):
+    """A PathCheck whose evaluation points ``colliding`` collide."""
+    scores = np.full(n_points, 2.0)
+    scores[colliding] = 0.5
+    empty = np.empty(0, dtype=int)
+    return PathCheck(
+        scores=scores,
+        segment_scores=np.full(n_points - 1, 2.0),
+        inner=np.zeros(n_points - 1, dtype=bool),
+        colliding_inputs=np.empty((0, 1)),
+        colliding_points=np.empty((0, 2)),
+        colliding_segments=empty,
+        min_score=0.5,
+        certified=False,
+        n_evaluations=0,
+    )
+
+
+def test_separate_collisions_are_kept_apart_by_a_clear_stretch():
+    trajectory = np.c_[np.arange(20.0), np.zeros(20)]
+    check = _check_with([3, 4, 5, 12, 13])
+    near = colliding_runs(check, trajectory, lambda p: np.zeros(len(p), dtype=bool))
+    assert near == [(3, 13)]  # the inside of a shell: one segment, as printed
+    away = colliding_runs(check, trajectory, lambda p: p[:, 0] == 9.0)
+    assert away == [(3, 5), (12, 13)]
+    inner = _check_with([3])._replace(inner=np.eye(1, 19, 15, dtype=bool)[0])
+    assert colliding_runs(inner, trajectory, lambda p: p[:, 0] > 0) == [
+        (3, 3),
+        (15, 16),
+    ]
+
+
+def test_a_stroke_out_of_the_obstacle_and_back_stays():
+    # The letter F: its path goes up the stem into a C at the top corner, out
+    # along the top bar and back, and down the stem through the C again. The two
+    # crossings get a plane each; the top bar, far from the C, stays.
+    X, y, groups = make_letter_demos("F", n_demos=5, n_points=300, random_state=0)
+    y = y / 10.0
+    learnt = Type2FuzzyRegressor(8, random_state=0).fit(X, y, groups=groups)
+    path = learnt.predict(X[groups == 0])
+    corner = path[np.argmin(np.linalg.norm(path - [-0.6, 0.85], axis=1))]
+    cloud = corner + 0.25 * make_point_cloud("c", 2000, random_state=0)
+    env = EnvironmentClassifier(20, random_state=0).fit(cloud)
+    fmpec = FMPEC(Type2FuzzyRegressor(8, random_state=0), env).fit(X, y, groups=groups)
+    assert fmpec.converged_
+    first = [p for p in fmpec.planes_ if p.first < 150]
+    assert len(first) >= 1 and any(p.first >= 150 for p in fmpec.planes_)
+    queries = dense_inputs(X, 4001)
+    before, after = learnt.predict(queries), fmpec.predict(queries)
+    extent = _extent(before)
+    free = cKDTree(cloud).query(before)[0] >= FREE_MARGIN * extent
+    deviation = np.linalg.norm(after - before, axis=1)
+    assert deviation[free].max() <= FREE_DEVIATION * extent
