@@ -172,7 +172,10 @@ def fmpec_scenes(args):
         scenes.append(
             ("bunny-x scan (3-D, real)", X, y, groups, scan, scan, origin, False)
         )
-        note = f"The real scan is read from `{bunny}` (not copied)."
+        note = (
+            "The real scan (`pointclouds-probreg/bunny-x.txt` of the shared data "
+            "folder) is read where it lies, not copied."
+        )
     else:
         note = "Real bunny scan not used (quick run, or shared data absent)."
     return scenes, note
