@@ -1,10 +1,11 @@
 """Steps A and B of FMPEC (Algorithm 3 of [1]): the colliding segment and its plane.
 
-Step A finds the colliding segment ``[a, b]`` of the checked trajectory and, for
-every output model ``r``, the rules ``L_r,ab`` of greatest membership (Eq. (15)) on
-it; Step B builds the plane ``Λ1`` (``βᵀx + ε = 0``) through ``ξ(a)`` and ``ξ(b)``,
-perpendicular to the plane ``Λ0`` through the origin ``p_o``, ``ξ(a)`` and ``ξ(b)``,
-and ``Λc`` (``βᵀx + γ = 0``), ``Λ1`` moved by ``ψ`` towards ``p_o`` (Eqs. (30)-(32)).
+Step A finds the colliding segments ``[a, b]`` of the checked trajectory (one per
+separate collision, :func:`colliding_runs`) and, for every output model ``r``, the
+rules ``L_r,ab`` of greatest membership (Eq. (15)) on each; Step B builds the
+plane ``Λ1`` (``βᵀx + ε = 0``) through ``ξ(a)`` and ``ξ(b)``, perpendicular to the
+plane ``Λ0`` through the origin ``p_o``, ``ξ(a)`` and ``ξ(b)``, and ``Λc``
+(``βᵀx + γ = 0``), ``Λ1`` moved by ``ψ`` towards ``p_o`` (Eqs. (30)-(32)).
 ``β`` is a unit vector pointing to ``p_o``'s side, so ``γ = ε - ψ`` and
 ``βᵀx + γ > 0`` on that side: the intent of Eqs. (31)-(32), whose printed signs did
 not survive.
@@ -26,7 +27,7 @@ _DEGENERATE = 1e-9
 
 
 class CollisionPlane(NamedTuple):
-    """The plane ``Λc`` of one FMPEC iteration (Step B) and the rules it regulates.
+    """The plane ``Λc`` of a colliding segment (Step B) and the rules it regulates.
 
     Attributes
     ----------
@@ -40,15 +41,18 @@ class CollisionPlane(NamedTuple):
     plane_offset : float
         ``ψ``, the distance from ``Λ1`` to ``Λc``.
     first, last : int
-        ``a`` and ``b``: the first and last evaluation points in collision.
+        ``a`` and ``b``: the first and last evaluation points of the colliding
+        segment (in collision, or the ends of a segment with a collision between
+        them).
     dominant_rules : tuple of ndarray of int
         ``L_r,ab`` for every output ``r``: the rules of greatest membership at some
         evaluation input of ``[a, b]``. The bounded data are those whose dominant
         rule is in this set (Eq. (37)).
     rules : tuple of ndarray of int
-        The regulated rules of every output: ``L_r,ab`` and the rules whose
-        membership reaches ``membership_threshold`` somewhere on ``[a, b]``, but
-        for those that dominate at the start or the end of the trajectory.
+        The rules the paper's Step C regulates, for every output: ``L_r,ab`` and
+        the rules whose membership reaches ``membership_threshold`` somewhere on
+        ``[a, b]``, but for those that dominate at the start or the end of the
+        trajectory. (The minimal regulation may change every rule.)
     degenerate : bool
         Whether ``Λ0`` was undefined (``a == b``, or ``p_o``, ``ξ(a)``, ``ξ(b)``
         collinear) and ``β`` came from the fallback (see :class:`FMPEC`).
