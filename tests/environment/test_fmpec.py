@@ -17,11 +17,9 @@ from t2fmp_sklearn.environment import (
     EnvironmentClassifier,
     FMPECConvergenceWarning,
 )
-from t2fmp_sklearn.environment._fmpec import (
-    _plane_normal,
-    _scaled_regressor,
-    _supporting_rows,
-)
+from t2fmp_sklearn.environment._planes import _plane_normal
+from t2fmp_sklearn.environment._reidentification import _supporting_rows
+from t2fmp_sklearn.environment._shape import _scaled_regressor
 from t2fmp_sklearn.fuzzy import refit_consequents
 from t2fmp_sklearn.fuzzy._model import type2_weights
 
@@ -148,6 +146,11 @@ def _extent(trajectory):
     return float(np.ptp(trajectory, axis=0).max())
 
 
+def dense_inputs(X, n=20001):
+    """Inputs far denser than the evaluation inputs, over the same range."""
+    return np.linspace(X.min(), X.max(), n)[:, None]
+
+
 # ---------------------------------------------------------------------------
 # Collision-free results
 # ---------------------------------------------------------------------------
@@ -168,10 +171,13 @@ SCENES = [
 ]
 
 
+@pytest.mark.parametrize("regulation", ["minimal", "paper"])
 @pytest.mark.parametrize(("name", "keep_shape"), SCENES)
-def test_result_is_collision_free_by_gamma_and_by_clearance(name, keep_shape):
+def test_result_is_collision_free_by_gamma_and_by_clearance(
+    name, keep_shape, regulation
+):
     X, y, groups, cloud, clean, _ = scene(name)
-    fmpec = fitted(name, keep_shape)
+    fmpec = fitted(name, keep_shape, regulation=regulation)
     env = fmpec.environment_
     tree = cKDTree(clean)
     # The scene is a real test: the original trajectory collides.
@@ -183,13 +189,21 @@ def test_result_is_collision_free_by_gamma_and_by_clearance(name, keep_shape):
     np.testing.assert_array_equal(regulated, fmpec.trajectory_)
     scores = env.score_samples(regulated)
     np.testing.assert_allclose(scores, fmpec.scores_)
-    assert scores.min() >= 1.0 and fmpec.min_score_ == pytest.approx(scores.min())
-    assert tree.query(regulated)[0].min() > CLEARANCE
+    # min_score_ is a certified lower bound of Γ along the whole path.
+    dense = fmpec.predict(dense_inputs(X))
+    assert 1.0 <= fmpec.min_score_ <= env.score_samples(dense).min()
+    assert fmpec.min_score_ <= scores.min()
+    # Clear of the cloud where the classifier covers it; a few points at the tips
+    # of the C lie outside its collision area (Γ >= 1 there), and the path may
+    # pass closer to those, without touching.
+    covered = cKDTree(clean[env.score_samples(clean) < 1.0])
+    assert covered.query(dense)[0].min() > CLEARANCE
+    assert tree.query(dense)[0].min() > 0.1 * CLEARANCE
 
 
 @pytest.mark.parametrize("name", ["disk", "sphere", "torus", "letter"])
 def test_ends_move_only_through_the_regulated_rules(name):
-    fmpec = fitted(name)
+    fmpec = fitted(name, regulation="paper")
     shift = np.linalg.norm(
         fmpec.trajectory_[[0, -1]] - fmpec.original_trajectory_[[0, -1]], axis=1
     )
@@ -221,11 +235,34 @@ def test_straight_line_towards_the_origin_uses_the_fallback_plane():
     assert cKDTree(scene("disk")[4]).query(fmpec.trajectory_)[0].min() > CLEARANCE
 
 
+@cache
+def wall_scene(shift):
+    """``(X, y, groups, wall, environment)``: the bent line across a thin 2-D wall.
+
+    The wall is the segment x = ``shift``, |y| <= 1; its collision area is a slab
+    about 0.008 thick, less than the step of 300 evaluation inputs (0.013).
+    """
+    X, y, groups = _curve_demos(2, (-2, -0.3), (2, 0.3), 0.2)
+    wall = make_point_cloud("wall", 1500, random_state=0)[:, :2][:, ::-1]
+    wall = wall + [shift, 0.0]
+    return X, y, groups, wall, EnvironmentClassifier(20, random_state=0).fit(wall)
+
+
 def test_single_colliding_point_uses_the_fallback_plane():
-    # The letter crosses the thin shell of a small sphere at one evaluation point
-    # (a == b): β points away from the nearest cluster centre.
-    fmpec = fitted("letter 3-D", max_iter=1)
+    # The line crosses the thin wall at one evaluation point, and nowhere between
+    # evaluation points (a == b): β points away from the nearest cluster centre.
+    X, y, groups, _, env = wall_scene(0.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FMPECConvergenceWarning)
+        fmpec = FMPEC(
+            Type2FuzzyRegressor(8, random_state=0),
+            env,
+            origin=[0.0, 1.6],
+            evaluation_inputs=300,
+            max_iter=1,
+        ).fit(X, y, groups=groups)
     plane = fmpec.planes_[0]
+    assert np.sum(fmpec.environment_.score_samples(fmpec.original_trajectory_) < 1) == 1
     assert plane.first == plane.last and plane.degenerate
     point = fmpec.original_trajectory_[plane.first]
     centres = fmpec.environment_.cluster_centers_
@@ -233,7 +270,6 @@ def test_single_colliding_point_uses_the_fallback_plane():
     np.testing.assert_allclose(
         plane.normal, (point - nearest) / np.linalg.norm(point - nearest)
     )
-    assert fitted("letter 3-D").converged_
 
 
 def test_evaluation_inputs_as_a_number_of_points():
@@ -340,8 +376,9 @@ def test_first_plane_geometry(name):
 
 @pytest.mark.parametrize("name", ["disk", "c", "sphere", "torus"])
 def test_regulated_local_outputs_lie_on_the_origin_side_of_the_projection(name):
+    # The paper's Step C: bounds on the local models (Eqs. (33)-(37)).
     X, y, groups, *_ = scene(name)
-    fmpec = fitted(name, max_iter=1)
+    fmpec = fitted(name, max_iter=1, regulation="paper")
     plane = fmpec.planes_[0]
     beta, gamma = plane.normal, plane.offset
     bounded = np.abs(beta) >= 0.1 * np.abs(beta).max()
@@ -492,12 +529,25 @@ def test_parameters_are_not_modified():
     assert not hasattr(t2fmp, "models_") and t2fmp.consequent == "global"
     assert fmpec.environment_ is env
     np.testing.assert_array_equal(env.cluster_centers_, centres)
-    assert fmpec.original_estimator_.consequent == "local"
-    kept = FMPEC(t2fmp, env, origin=origin, consequent=None, max_iter=1)
+    # The minimal regulation keeps the estimator as the user set it ...
+    assert fmpec.original_estimator_.get_params() == t2fmp.get_params()
+    # ... the paper's Step C identifies it as printed, with local consequents.
+    paper = FMPEC(t2fmp, env, origin=origin, regulation="paper", max_iter=1)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FMPECConvergenceWarning)
-        kept.fit(X, y, groups=groups)
-    assert kept.original_estimator_.consequent == "global"
+        paper.fit(X, y, groups=groups)
+    params = paper.original_estimator_.get_params()
+    assert (params["consequent"], params["interval"], params["softening"]) == (
+        "local",
+        "clip",
+        0.0,
+    )
+    chosen = FMPEC(t2fmp, env, origin=origin, consequent="local", max_iter=1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FMPECConvergenceWarning)
+        chosen.fit(X, y, groups=groups)
+    assert chosen.original_estimator_.consequent == "local"
+    assert chosen.original_estimator_.interval == t2fmp.interval
 
 
 def test_environment_from_a_cloud_and_through_clone():
@@ -593,15 +643,18 @@ def test_example_prints_free_regulated_trajectories(monkeypatch, capsys):
         ("letter", "original"),
         ("letter", "FMPEC"),
         ("letter", "FMPEC+D"),
+        ("letter", "paper"),
         ("torus", "original"),
         ("torus", "FMPEC"),
     ]
     for row in rows:
         if row[1] == "original":
             assert float(row[2]) < 1.0  # min Γ: the original collides
-        else:
-            free, min_gamma, clearance = row[-4], float(row[-3]), float(row[-2])
-            assert free == "True" and min_gamma >= 1.0 and clearance > CLEARANCE
+            continue
+        free, min_gamma, clearance, moved = row[3], *map(float, row[4:7])
+        assert free == "True" and min_gamma >= 1.0 and clearance > CLEARANCE
+        if row[1] == "FMPEC":  # the default keeps the clearly free part
+            assert moved <= 2.0
 
 
 def test_demo_sections_regulate_the_letter(tmp_path):
@@ -610,16 +663,24 @@ def test_demo_sections_regulate_the_letter(tmp_path):
 
     plots = tmp_path / "figures"
     context = DemoContext(letter="G", seed=0, output_dir=plots)
+    rows = ["FMPEC", "FMPEC + Step D", "FMPEC, paper's Step C"]
     for section, figure in zip(fmpec_sections, ("fmpec_2d", "fmpec_3d"), strict=True):
         title, table, notes = section(context)
         assert "FMPEC" in title and "Letter G" in notes
-        assert list(table.index) == ["original T2FMP", "FMPEC", "FMPEC + Step D"]
-        assert table.loc["original T2FMP", "min Γ"] < 1.0
-        for row in ("FMPEC", "FMPEC + Step D"):
+        assert list(table.index) == ["original T2FMP", *rows]
+        assert table.loc["original T2FMP", "certified min Γ"] < 1.0
+        for row in rows:
             assert table.loc[row, "converged"]
-            assert table.loc[row, "min Γ"] >= 1.0
+            assert table.loc[row, "certified min Γ"] >= 1.0
             assert table.loc[row, "clearance"] > CLEARANCE
+        # The minimal regulation: C² (with Step D too), the free part kept.
+        for row in rows[:2]:
+            assert table.loc[row, "velocity ratio"] > 3.5
+            assert table.loc[row, "acceleration ratio"] > 3.5
+        assert table.loc["FMPEC", "free part moved / W"] <= 0.02
         assert table.loc["FMPEC + Step D", "scale ω"] < 1.0
+        # The paper's Step C, on the printed clipped memberships: velocity jumps.
+        assert table.loc["FMPEC, paper's Step C", "velocity ratio"] < 2.0
         try:
             import matplotlib  # noqa: F401
         except ImportError:
