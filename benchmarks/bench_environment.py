@@ -112,7 +112,10 @@ def clean_clouds(args):
         silhouette = load_point_cloud(bunny / "bunny-y.txt")[:, :2]
         clouds.insert(0, ("bunny-y silhouette (2-D, x-y)", silhouette))
         clouds.insert(1, ("bunny-x (3-D)", load_point_cloud(bunny / "bunny-x.txt")))
-        note = f"Real clouds read from `{bunny}` (not copied)."
+        note = (
+            "Real clouds read from `pointclouds-probreg/` of the shared data folder "
+            "($T2FMP_DATA_DIR, else ../shared/data; not copied)."
+        )
     else:
         note = "Real bunny clouds not used (quick run, or shared data absent)."
     return clouds, note

@@ -319,8 +319,7 @@ class FMPEC(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
     --------
     t2fmp_sklearn.Type2FuzzyRegressor : The T2FMP being regulated.
     t2fmp_sklearn.environment.EnvironmentClassifier : The collision classifier.
-    t2fmp_sklearn.fuzzy.refit_consequents : The re-identification of the paper's
-        Step C.
+    t2fmp_sklearn.fuzzy.refit_consequents : The paper's Step C re-identification.
 
     Notes
     -----
