@@ -407,6 +407,14 @@ class ModelStack:
             # where every μ_l <= Δμ_l and continuous across that region's border.
             np.maximum(bounds[0], LOWER_FLOOR * memberships, out=bounds[0])
             return bounds
+        if kind == "proportional" and not np.ndim(damping):
+            # [(1 - Δμ) μ, (1 - Δμ) μ + Δμ] in place: the hot path of predict.
+            bounds = np.empty((2,) + memberships.shape)
+            np.multiply(memberships, 1.0 - spread, out=bounds[1])
+            np.multiply(memberships, LOWER_FLOOR, out=bounds[0])
+            bounds[0] += bounds[1]
+            bounds[1] += spread
+            return bounds
         bounds = undamped_bounds(memberships, spread, kind)
         if np.ndim(damping):  # (1 - c) μ + c b_0, exact where c = 1
             bounds *= damping
