@@ -101,9 +101,9 @@ def undamped_bounds(memberships, spread, kind, derivatives=False):
     """
     mu = memberships
     if kind == "proportional":
-        bounds = np.stack(
-            np.broadcast_arrays((1.0 - spread) * mu, mu + spread * (1.0 - mu))
-        )
+        # up = μ + Δμ (1 - μ) as lo + Δμ, the rounding of ModelStack's fast path.
+        lower = (1.0 - spread) * mu
+        bounds = np.stack(np.broadcast_arrays(lower, lower + spread))
         if not derivatives:
             return bounds
         first = np.stack(
