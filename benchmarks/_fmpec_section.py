@@ -22,15 +22,15 @@ import pandas as pd
 from _harness import ResultsWriter, progress, shared_data_dir, time_callable
 
 from t2fmp_sklearn import Type2FuzzyRegressor
-from t2fmp_sklearn._demo import DemoContext
 from t2fmp_sklearn.datasets import (
     LETTERS,
     load_point_cloud,
     make_letter_demos,
     make_point_cloud,
 )
+from t2fmp_sklearn.demo import DemoContext
+from t2fmp_sklearn.demo._fmpec import _letter_scene as demo_scene
 from t2fmp_sklearn.environment import FMPEC, EnvironmentClassifier
-from t2fmp_sklearn.environment._demo_sections import _letter_scene as demo_scene
 from t2fmp_sklearn.environment._path_metrics import (
     FREE_MARGIN,
     plane_frame,

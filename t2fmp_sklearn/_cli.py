@@ -4,8 +4,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from ._demo import DemoContext, run_demo
 from .datasets import LETTERS
+from .demo import DemoContext, run_demo
 
 
 def build_parser():

@@ -32,398 +32,34 @@ References
    833-852, 2019.
 """
 
+
 from numbers import Integral, Real
 
 import numpy as np
-from scipy.linalg import LinAlgError, cho_solve, cholesky, solve_triangular
-from scipy.linalg.lapack import dtpqrt
+from scipy.linalg import cho_solve
 from scipy.spatial import cKDTree
 from scipy.spatial.distance import cdist
 from sklearn.base import BaseEstimator, RegressorMixin, _fit_context, clone
-from sklearn.utils import check_random_state, gen_batches
+from sklearn.metrics.pairwise import rbf_kernel
+from sklearn.utils import check_random_state
 from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_array, check_is_fitted, validate_data
 
 from ..fuzzy._regressor import check_order
 from ._gmr import GMRRegressor, check_groups_length
+from ._kmp_math import (
+    _FREE_OUTPUT_VARIANCE,
+    _free_output_covariances,
+    _upper_cholesky,
+    kmp_covariance,
+    kmp_derivatives,
+    kmp_system,
+    reference_inputs,
+    update_database,
+)
 
-# A free output (NaN in a via-point) gets this variance, relative to the largest
-# reference variance: its weight in the KMP is then ~1e-8 of a reference point's.
-_FREE_OUTPUT_VARIANCE = 1e8
-# Largest number of float64 entries of the right-hand sides solved at once when
-# predicting covariances (32 MiB), to bound memory for many queries.
-_COVARIANCE_BATCH_ENTRIES = 2**22
-# Block size of LAPACK's blocked triangular-pentagonal QR.
-_TPQRT_BLOCK = 32
-# Priorities of a superposition must sum to 1 within this tolerance.
-_PRIORITY_SUM_ATOL = 1e-6
-# Eigenvalue floor, relative to the largest eigenvalue, when inverting the
-# (possibly only semi-definite) predicted covariances of a superposition.
-_EIGENVALUE_RTOL = 1e-12
-
-
-def rbf_kernel(A, B, gamma):
-    """Gaussian kernel ``k(s, s') = exp(−ℓ ‖s − s'‖²)`` between two input sets.
-
-    Parameters
-    ----------
-    A : ndarray of shape (n_a, n_features)
-        First inputs.
-    B : ndarray of shape (n_b, n_features)
-        Second inputs.
-    gamma : float
-        The kernel parameter ``ℓ > 0`` (an inverse squared length scale).
-
-    Returns
-    -------
-    kernel : ndarray of shape (n_a, n_b)
-    """
-    return np.exp(-gamma * cdist(A, B, "sqeuclidean"))
-
-
-def kmp_derivatives(X, inputs, dual_coef, gamma, order=2):
-    """KMP mean ``k(s) α`` and its input derivatives, analytically.
-
-    ``∇k_n = -2ℓ (s - s_n) k_n`` and ``∇²k_n = (4ℓ² (s - s_n)(s - s_n)ᵀ - 2ℓ I) k_n``
-    for the Gaussian kernel of :func:`rbf_kernel`.
-
-    Parameters
-    ----------
-    X : ndarray of shape (n_samples, n_features)
-    inputs : ndarray of shape (n_reference, n_features)
-        Database inputs ``s_n``.
-    dual_coef : ndarray of shape (n_reference, n_outputs)
-        ``α = (K + λΣ)^-1 μ``.
-    gamma : float
-        ``ℓ``.
-    order : {0, 1, 2}, default=2
-
-    Returns
-    -------
-    derivatives : list of ndarray
-        ``mean`` (n_samples, n_outputs), then (n_samples, n_outputs, n_features)
-        and (n_samples, n_outputs, n_features, n_features) up to ``order``.
-    """
-    kernel = rbf_kernel(X, inputs, gamma)
-    result = [kernel @ dual_coef]
-    if order == 0:
-        return result
-    diff = X[:, None, :] - inputs[None, :, :]  # (n, N, i)
-    weighted = kernel[:, :, None] * diff
-    result.append(-2.0 * gamma * np.einsum("nmi,mo->noi", weighted, dual_coef))
-    if order == 2:
-        outer = np.einsum("nmi,nmj,mo->noij", weighted, diff, dual_coef)
-        eye = np.eye(X.shape[1])
-        result.append(
-            4.0 * gamma**2 * outer
-            - 2.0 * gamma * result[0][:, :, None, None] * eye
-        )
-    return result
-
-
-def kmp_system(inputs, covariances, gamma, regularization):
-    """The regularised KMP matrix ``K + λ Σ`` of a database.
-
-    Parameters
-    ----------
-    inputs : ndarray of shape (n_reference, n_features)
-        Database inputs ``s_n``.
-    covariances : ndarray of shape (n_reference, n_outputs, n_outputs)
-        Database covariances ``Σ_n``.
-    gamma : float
-        Kernel parameter ``ℓ``.
-    regularization : float
-        ``λ`` (mean) or ``λ_c`` (covariance).
-
-    Returns
-    -------
-    system : ndarray of shape (n_reference * n_outputs, n_reference * n_outputs)
-        Point-major: rows ``n * n_outputs + o``.
-    """
-    n_reference, n_outputs = covariances.shape[:2]
-    system = np.kron(rbf_kernel(inputs, inputs, gamma), np.eye(n_outputs))
-    # A 4-D view of the blocks: [n, :, n, :] is the diagonal block of point n.
-    blocks = system.reshape(n_reference, n_outputs, n_reference, n_outputs)
-    diagonal = np.arange(n_reference)
-    blocks[diagonal, :, diagonal, :] += regularization * covariances
-    return system
-
-
-def _upper_cholesky(matrix):
-    """Upper Cholesky factor R of a symmetric positive definite matrix (A = RᵀR).
-
-    Parameters
-    ----------
-    matrix : ndarray of shape (n, n)
-
-    Returns
-    -------
-    upper : ndarray of shape (n, n)
-        Upper triangular, zeros below the diagonal, Fortran-ordered (the
-        order LAPACK works in, so that later solves and updates copy nothing).
-    """
-    try:
-        return cholesky(matrix, lower=False, check_finite=False)
-    except LinAlgError as exc:
-        raise ValueError(
-            "The KMP system K + λΣ is not numerically positive definite; "
-            "increase the via-point covariance or the regularisation."
-        ) from exc
-
-
-def _submatrix(matrix, rows, cols):
-    """``matrix[rows][:, cols]`` as a Fortran-ordered copy.
-
-    Parameters
-    ----------
-    matrix : ndarray of shape (n, n)
-        Fortran-ordered.
-    rows, cols : ndarray of int
-        Kept row and column indices.
-
-    Returns
-    -------
-    sub : ndarray of shape (len(rows), len(cols))
-    """
-    # Gathering from the C-ordered transpose reads whole columns at a time.
-    return matrix.T[np.ix_(cols, rows)].T
-
-
-def cholesky_append(upper, cross, corner):
-    """Bordered Cholesky update: append rows and columns to a factorised matrix.
-
-    Parameters
-    ----------
-    upper : ndarray of shape (n, n)
-        Upper factor R of A.
-    cross : ndarray of shape (n, k)
-        Block B of the new matrix ``[[A, B], [Bᵀ, C]]``.
-    corner : ndarray of shape (k, k)
-        Block C.
-
-    Returns
-    -------
-    upper : ndarray of shape (n + k, n + k)
-        Upper factor ``[[R, W], [0, R_c]]`` with ``W = R^-ᵀ B`` and
-        ``R_cᵀ R_c = C − WᵀW``; O(n² k) work, Fortran-ordered.
-    """
-    n, k = cross.shape
-    border = solve_triangular(upper, cross, trans="T", check_finite=False)
-    updated = np.zeros((n + k, n + k), order="F")
-    updated[:n, :n] = upper
-    updated[:n, n:] = border
-    updated[n:, n:] = _upper_cholesky(corner - border.T @ border)
-    return updated
-
-
-def cholesky_delete(upper, removed):
-    """Cholesky downdate: remove some rows and the same columns of A.
-
-    With ``f`` the first removed index, the rows of R above ``f`` are kept (on
-    the kept columns). Below, the kept rows and columns of R form a triangle T
-    and the removed rows a dense block D (on the kept columns); the new
-    trailing factor is the triangular factor of ``[T; D]``, i.e. of
-    ``TᵀT + DᵀD``, a triangular-pentagonal QR (LAPACK ``tpqrt``) in
-    O(n² len(removed)) work.
-
-    Parameters
-    ----------
-    upper : ndarray of shape (n, n)
-        Upper factor R of A, Fortran-ordered.
-    removed : array-like of int
-        Indices of the removed rows and columns (at least one).
-
-    Returns
-    -------
-    upper : ndarray of shape (n - len(removed), n - len(removed))
-        Upper factor of the reduced matrix, with a positive diagonal,
-        Fortran-ordered.
-    """
-    n = upper.shape[0]
-    removed = np.unique(removed)
-    kept = np.setdiff1d(np.arange(n), removed)
-    first = removed[0]
-    trailing = kept[first:]
-    reduced = np.zeros((kept.size, kept.size), order="F")
-    reduced[:first] = _submatrix(upper, kept[:first], kept)
-    if trailing.size:
-        # tpqrt overwrites both arguments: they are fresh copies.
-        triangle, _, _, info = dtpqrt(
-            0,
-            min(_TPQRT_BLOCK, trailing.size),
-            _submatrix(upper, trailing, trailing),
-            _submatrix(upper, removed, trailing),
-            overwrite_a=True,
-            overwrite_b=True,
-        )
-        if info != 0:
-            raise ValueError(f"LAPACK dtpqrt failed with info={info}.")
-        # A QR factor is unique up to row signs; Cholesky's has a positive
-        # diagonal. tpqrt leaves the (zero) entries below the diagonal alone.
-        triangle *= np.where(np.diagonal(triangle) < 0.0, -1.0, 1.0)[:, None]
-        reduced[first:, first:] = triangle
-    return reduced
-
-
-def kmp_covariance(kernel_rows, covariance_factor, n_outputs, scale):
-    """KMP covariance ``scale · (I_O − k* (K + λ_c Σ)^-1 k*ᵀ)`` of every query.
-
-    Parameters
-    ----------
-    kernel_rows : ndarray of shape (n_queries, n_reference)
-        ``k(s*, s_n)`` for every query and database input.
-    covariance_factor : ndarray of shape (n_reference * n_outputs, \
-            n_reference * n_outputs)
-        Upper Cholesky factor of ``K + λ_c Σ``.
-    n_outputs : int
-        Number of outputs O.
-    scale : float
-        ``N / λ_c``.
-
-    Returns
-    -------
-    cov : ndarray of shape (n_queries, n_outputs, n_outputs)
-    """
-    n_queries, n_reference = kernel_rows.shape
-    eye = np.eye(n_outputs)
-    cov = np.empty((n_queries, n_outputs, n_outputs))
-    batch_size = max(1, _COVARIANCE_BATCH_ENTRIES // (n_reference * n_outputs**2))
-    for batch in gen_batches(n_queries, batch_size):
-        # k*ᵀ of the batch side by side: entry [(n, o), (q, p)] = k(s_q, s_n) δ_op.
-        rhs = np.einsum("qn,op->noqp", kernel_rows[batch], eye)
-        rhs = rhs.reshape(n_reference * n_outputs, -1)
-        white = solve_triangular(covariance_factor, rhs, trans="T", check_finite=False)
-        white = white.reshape(n_reference * n_outputs, -1, n_outputs)
-        cov[batch] = scale * (eye - np.einsum("aqo,aqp->qop", white, white))
-    return cov
-
-
-def reference_inputs(X, n_reference):
-    """Inputs of the reference database drawn from the training inputs.
-
-    Parameters
-    ----------
-    X : ndarray of shape (n_samples, n_features)
-        Training inputs.
-    n_reference : int or None
-        None: every distinct input row (for demonstrations on a common time
-        grid, the grid). An int with one input feature: that many evenly
-        spaced points from the smallest to the largest input. An int with
-        several features: that many distinct input rows at evenly spaced
-        ranks of their lexicographic order.
-
-    Returns
-    -------
-    inputs : ndarray of shape (n_reference, n_features)
-    """
-    distinct = np.unique(X, axis=0)
-    if n_reference is None:
-        return distinct
-    if X.shape[1] == 1:
-        return np.linspace(distinct[0, 0], distinct[-1, 0], n_reference)[:, None]
-    ranks = np.linspace(0, distinct.shape[0] - 1, n_reference)
-    return distinct[np.unique(np.round(ranks).astype(np.intp))]
-
-
-def update_database(database, factors, replaced, via, *, gamma, regularizations):
-    """Replace and append database entries, updating the Cholesky factors.
-
-    Parameters
-    ----------
-    database : tuple of ndarray
-        ``(inputs, means, covariances)`` of shapes (N, I), (N, O), (N, O, O).
-    factors : tuple of ndarray
-        Upper Cholesky factors of ``K + λΣ`` for each regularisation, of shape
-        (N·O, N·O).
-    replaced : ndarray of shape (n_replaced,)
-        Indices of the entries to remove.
-    via : tuple of ndarray
-        ``(inputs, means, covariances)`` of the entries to append, of shapes
-        (n_via, I), (n_via, O), (n_via, O, O).
-    gamma : float
-        Kernel parameter ``ℓ``.
-    regularizations : tuple of float
-        The ``λ`` of each factor.
-
-    Returns
-    -------
-    database : tuple of ndarray
-        The kept entries followed by the appended ones.
-    factors : list of ndarray
-        Their factors, by one downdate and one bordered update (O(N²) per
-        entry).
-    """
-    inputs, means, covariances = database
-    via_inputs, via_means, via_covariances = via
-    n_outputs = means.shape[1]
-    factors = list(factors)
-    if replaced.size:
-        # Rows and columns of the replaced entries, point-major.
-        removed = (replaced[:, None] * n_outputs + np.arange(n_outputs)).ravel()
-        factors = [cholesky_delete(factor, removed) for factor in factors]
-    kept = np.setdiff1d(np.arange(inputs.shape[0]), replaced)
-    cross = np.kron(rbf_kernel(inputs[kept], via_inputs, gamma), np.eye(n_outputs))
-    factors = [
-        cholesky_append(
-            factor, cross, kmp_system(via_inputs, via_covariances, gamma, reg)
-        )
-        for factor, reg in zip(factors, regularizations, strict=True)
-    ]
-    database = (
-        np.vstack([inputs[kept], via_inputs]),
-        np.vstack([means[kept], via_means]),
-        np.concatenate([covariances[kept], via_covariances]),
-    )
-    return database, factors
-
-
-def _free_output_covariances(covariances, free, variance):
-    """Decouple and inflate the outputs left free at via-points.
-
-    Parameters
-    ----------
-    covariances : ndarray of shape (n_via, n_outputs, n_outputs)
-        Via-point covariances.
-    free : ndarray of shape (n_via, n_outputs), dtype=bool
-        Outputs without a desired value.
-    variance : float
-        Variance given to a free output.
-
-    Returns
-    -------
-    covariances : ndarray of shape (n_via, n_outputs, n_outputs)
-        Free outputs uncorrelated with the others and of variance ``variance``.
-    """
-    kept = ~free
-    covariances = np.where(kept[:, :, None] & kept[:, None, :], covariances, 0.0)
-    diagonal = np.arange(free.shape[1])
-    covariances[:, diagonal, diagonal] += np.where(free, variance, 0.0)
-    return covariances
-
-
-def _stable_precisions(covariances):
-    """Inverses of symmetric positive semi-definite matrices, eigenvalues floored.
-
-    Parameters
-    ----------
-    covariances : ndarray of shape (..., n_outputs, n_outputs)
-
-    Returns
-    -------
-    precisions : ndarray of shape (..., n_outputs, n_outputs)
-    """
-    values, vectors = np.linalg.eigh(covariances)
-    floor = _EIGENVALUE_RTOL * np.max(np.abs(values), axis=-1, keepdims=True)
-    values = np.maximum(values, np.maximum(floor, np.finfo(np.float64).tiny))
-    return np.einsum("...ij,...j,...kj->...ik", vectors, 1.0 / values, vectors)
-
-
-def _copy_fit_metadata(source, target):
-    """Copy the fitted attributes that do not depend on the database."""
-    names = ("n_features_in_", "feature_names_in_", "n_outputs_", "n_iter_")
-    for name in (*names, "_y_is_1d"):
-        if hasattr(source, name):
-            setattr(target, name, getattr(source, name))
+#: Fitted attributes that do not depend on the database.
+_FIT_METADATA = ("n_features_in_", "feature_names_in_", "n_outputs_", "n_iter_")
 
 
 class KMPRegressor(RegressorMixin, BaseEstimator):
@@ -736,13 +372,28 @@ class KMPRegressor(RegressorMixin, BaseEstimator):
             gamma=self.gamma,
             regularizations=(self.mean_regularization, self.covariance_regularization),
         )
-        modulated = clone(self)
-        _copy_fit_metadata(self, modulated)
-        modulated.reference_model_ = self.reference_model_
-        modulated._set_database(
+        return self._with_database(
+            database,
+            factors=factors,
+            reference_model=self.reference_model_,
+        )
+
+    def _with_database(self, database, *, factors=(None, None), reference_model=None):
+        """A new fitted KMP with this one's parameters and fit metadata, on a database.
+
+        The one constructor of derived estimators (modulation, superposition):
+        ``database`` is ``(inputs, means, covariances)``; ``factors`` the Cholesky
+        factors of its mean and covariance systems, computed when None.
+        """
+        derived = clone(self)
+        for name in (*_FIT_METADATA, "_y_is_1d"):
+            if hasattr(self, name):
+                setattr(derived, name, getattr(self, name))
+        derived.reference_model_ = reference_model
+        derived._set_database(
             *database, mean_factor=factors[0], cov_factor=factors[1]
         )
-        return modulated
+        return derived
 
     def _set_database(
         self, inputs, means, covariances, *, mean_factor=None, cov_factor=None
@@ -933,138 +584,3 @@ class KMPRegressor(RegressorMixin, BaseEstimator):
         tags = super().__sklearn_tags__()
         tags.target_tags.multi_output = True
         return tags
-
-
-def _check_priorities(priorities, X, n_estimators):
-    """Priorities ``γ_u(s)`` at the inputs, validated.
-
-    Parameters
-    ----------
-    priorities : callable or array-like
-        ``priorities(X)`` or the values themselves.
-    X : ndarray of shape (n_samples, n_features)
-        Inputs of the fused database.
-    n_estimators : int
-        Number U of superposed estimators.
-
-    Returns
-    -------
-    priorities : ndarray of shape (n_samples, n_estimators)
-        Non-negative, each row summing to 1.
-    """
-    values = priorities(X) if callable(priorities) else priorities
-    values = check_array(values, dtype=np.float64, input_name="priorities")
-    if values.shape != (X.shape[0], n_estimators):
-        raise ValueError(
-            f"priorities must have shape ({X.shape[0]}, {n_estimators}) (one row "
-            f"per input, one column per estimator), got {values.shape}."
-        )
-    if np.any(values < 0):
-        raise ValueError("priorities must be non-negative.")
-    if not np.allclose(values.sum(axis=1), 1.0, rtol=0.0, atol=_PRIORITY_SUM_ATOL):
-        raise ValueError("priorities must sum to 1 over the estimators at every input.")
-    return values
-
-
-def kmp_superpose(estimators, priorities, X):
-    """Superpose several fitted KMPs with priority functions.
-
-    At every input ``s`` of ``X`` each estimator u predicts a mean ``μ_u(s)``
-    and a covariance ``Σ_u(s)`` (its KMP prediction). They are fused with the
-    priorities ``γ_u(s)`` (non-negative, summing to 1 over u) into
-    ``Σ(s) = (Σ_u (Σ_u/γ_u)^-1)^-1`` and ``μ(s) = Σ(s) Σ_u (Σ_u/γ_u)^-1 μ_u``
-    ([1]_, "Trajectory superposition"): a product of Gaussians whose precisions
-    are scaled by the priorities, so that where ``γ_u = 1`` the fused reference
-    is that of estimator u. A KMP is then fitted on the fused database
-    ``{s, μ(s), Σ(s)}``.
-
-    Parameters
-    ----------
-    estimators : sequence of KMPRegressor
-        Fitted estimators with the same inputs and outputs, e.g. the results
-        of :meth:`KMPRegressor.modulate` with different via-points.
-    priorities : callable or array-like of shape (n_samples, n_estimators)
-        ``γ_u(s)``: the values at the rows of ``X``, or a function mapping
-        ``X`` to them. Hand-set, as in [1]_.
-    X : array-like of shape (n_samples, n_features)
-        Inputs of the fused database (e.g. the time grid).
-
-    Returns
-    -------
-    superposed : KMPRegressor
-        Fitted on the fused database, with the hyperparameters of
-        ``estimators[0]``; its ``reference_model_`` is None. It can be
-        modulated and superposed again.
-
-    Raises
-    ------
-    ValueError
-        If no estimator is given, their inputs or outputs differ, or the
-        priorities have the wrong shape, are negative or do not sum to 1.
-    TypeError
-        If an estimator is not a :class:`KMPRegressor`.
-
-    References
-    ----------
-    .. [1] Y. Huang, L. Rozo, J. Silvério, D. G. Caldwell, "Kernelized movement
-       primitives", The International Journal of Robotics Research 38(7),
-       833-852, 2019.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from t2fmp_sklearn.baselines import KMPRegressor, kmp_superpose
-    >>> t = np.tile(np.linspace(0, 2, 50), 3)[:, None]
-    >>> y = np.hstack([np.sin(t), np.cos(t)])
-    >>> low = KMPRegressor(n_components=3, random_state=0).fit(t, y)
-    >>> high = KMPRegressor(n_components=3, random_state=0).fit(t, y + 5.0)
-    >>> grid = t[:50]
-    >>> first_half = (grid[:, 0] < 1.0).astype(float)
-    >>> both = kmp_superpose([low, high], np.c_[first_half, 1 - first_half], grid)
-    >>> start, end = both.predict([[0.2], [1.8]])
-    >>> bool(np.allclose(start, low.predict([[0.2]])[0], atol=0.1))
-    True
-    >>> bool(np.allclose(end, high.predict([[1.8]])[0], atol=0.1))
-    True
-    """
-    estimators = list(estimators)
-    if not estimators:
-        raise ValueError("kmp_superpose needs at least one estimator.")
-    for estimator in estimators:
-        if not isinstance(estimator, KMPRegressor):
-            raise TypeError(
-                f"kmp_superpose superposes KMPRegressor instances, got "
-                f"{type(estimator).__name__}."
-            )
-        check_is_fitted(estimator)
-    first = estimators[0]
-    shapes = {(est.n_features_in_, est.n_outputs_) for est in estimators}
-    if len(shapes) > 1:
-        raise ValueError(
-            "All estimators must have the same numbers of input features and "
-            f"outputs, got (n_features, n_outputs) in {sorted(shapes)}."
-        )
-    X = check_array(X, dtype=np.float64, input_name="X")
-    if X.shape[1] != first.n_features_in_:
-        raise ValueError(
-            f"X has {X.shape[1]} features, but the estimators were fitted with "
-            f"{first.n_features_in_}."
-        )
-    gammas = _check_priorities(priorities, X, len(estimators))
-    predictions = [est._predict_mean_cov(X) for est in estimators]
-    means = np.stack([mean for mean, _ in predictions])
-    # (Σ_u/γ_u)^-1 = γ_u Σ_u^-1: zero priorities need no division.
-    weighted = gammas.T[:, :, None, None] * _stable_precisions(
-        np.stack([cov for _, cov in predictions])
-    )
-    fused_cov = _stable_precisions(weighted.sum(axis=0))
-    fused_mean = np.einsum(
-        "nop,np->no", fused_cov, np.einsum("unop,unp->no", weighted, means)
-    )
-    superposed = clone(first)
-    _copy_fit_metadata(first, superposed)
-    superposed.reference_model_ = None
-    superposed._set_database(
-        X, fused_mean, 0.5 * (fused_cov + np.swapaxes(fused_cov, 1, 2))
-    )
-    return superposed

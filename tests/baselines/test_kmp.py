@@ -11,7 +11,7 @@ from sklearn.exceptions import NotFittedError
 from sklearn.model_selection import GridSearchCV, GroupKFold
 
 from t2fmp_sklearn.baselines import GMRRegressor, KMPRegressor, kmp_superpose
-from t2fmp_sklearn.baselines._kmp import (
+from t2fmp_sklearn.baselines._kmp_math import (
     cholesky_append,
     cholesky_delete,
     reference_inputs,

@@ -658,8 +658,9 @@ def test_example_prints_free_regulated_trajectories(monkeypatch, capsys):
 
 
 def test_demo_sections_regulate_the_letter(tmp_path):
-    from t2fmp_sklearn._demo import DemoContext
-    from t2fmp_sklearn.environment._demo_sections import fmpec_sections
+    from t2fmp_sklearn.demo import DemoContext, fmpec_2d_section, fmpec_3d_section
+
+    fmpec_sections = [fmpec_2d_section, fmpec_3d_section]
 
     plots = tmp_path / "figures"
     context = DemoContext(letter="G", seed=0, output_dir=plots)

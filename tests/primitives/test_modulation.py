@@ -873,8 +873,7 @@ def test_grid_search_in_a_pipeline(letter):
 
 
 def test_demo_section_reports_the_via_points_it_meets(tmp_path):
-    from t2fmp_sklearn._demo import DemoContext
-    from t2fmp_sklearn.primitives._demo_sections import modulation_section
+    from t2fmp_sklearn.demo import DemoContext, modulation_section
 
     context = DemoContext(output_dir=tmp_path)
     title, table, notes = modulation_section(context)

@@ -456,8 +456,7 @@ def test_pickle_round_trip(learned, letter):
 
 
 def test_demo_section_reaches_the_keypoints(tmp_path):
-    from t2fmp_sklearn._demo import DemoContext
-    from t2fmp_sklearn.primitives._demo_sections import superposition_section
+    from t2fmp_sklearn.demo import DemoContext, superposition_section
 
     context = DemoContext(output_dir=tmp_path)
     _, table, notes = superposition_section(context)

@@ -1,7 +1,7 @@
 """Sections of ``t2fmp demo`` on collision avoidance (FMPEC, Experiment VI of [1]).
 
 Each section is a function ``section(context) -> (title, table, notes)`` as in
-:mod:`t2fmp_sklearn._demo`: it fits on embedded data (the demo letter, an obstacle
+:mod:`t2fmp_sklearn.demo`: it fits on embedded data (the demo letter, an obstacle
 cloud placed across it), regulates the trajectory with the minimal regulation
 (with and without Step D) and with the paper's Step C, and draws a figure like
 Fig. 13 of [1] through ``context.figure``: every trajectory over the cloud, with
@@ -20,10 +20,9 @@ import numpy as np
 import pandas as pd
 
 from ..datasets import make_letter_demos, make_point_cloud
+from ..environment import FMPEC, EnvironmentClassifier
+from ..environment._path_metrics import FREE_MARGIN, regulation_report
 from ..fuzzy import Type2FuzzyRegressor
-from ._classifier import EnvironmentClassifier
-from ._fmpec import FMPEC
-from ._path_metrics import FREE_MARGIN, regulation_report
 
 #: Rows of the section tables: FMPEC parameters and the colour of the trajectory.
 _VARIANTS = {

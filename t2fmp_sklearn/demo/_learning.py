@@ -1,23 +1,15 @@
-"""The demonstration run of ``t2fmp demo``: each section fits on embedded data.
-
-Every section is a function ``section(context) -> (title, table, notes)`` that may
-also draw a figure through ``context.figure(name)`` (a no-op without matplotlib).
-Sections run in the order of :data:`SECTIONS`.
-"""
+"""Demonstration sections: G-K clustering and the T2FMP reproduction (Table IV)."""
 
 import time
-from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from .baselines import GMRRegressor
-from .cluster import GKClustering
-from .datasets import make_letter_demos
-from .environment._demo_sections import fmpec_sections
-from .fuzzy import PAPER_PARAMETERS, Type2FuzzyRegressor
-from .metrics import (
+from ..baselines import GMRRegressor
+from ..cluster import GKClustering
+from ..datasets import make_letter_demos
+from ..fuzzy import PAPER_PARAMETERS, Type2FuzzyRegressor
+from ..metrics import (
     demonstration_median,
     refinement_test,
     rms_acceleration,
@@ -25,7 +17,7 @@ from .metrics import (
     smoothness,
     trajectory_error,
 )
-from .primitives._demo_sections import modulation_section, superposition_section
+from ._context import speed
 
 #: The configurations of the reproduction section: the defaults, the type-1 model
 #: (crisp memberships and coefficients), and the paper's printed identification.
@@ -39,44 +31,6 @@ REPRODUCTION_VARIANTS = {
         "output_spread": False,
     },
 }
-
-
-def _speed(model, t):
-    """Speed ``‖dξ/dt‖`` of a fitted model along the inputs ``t``."""
-    if hasattr(model, "predict_derivatives"):
-        return np.linalg.norm(model.predict_derivatives(t, order=1)[1][:, :, 0], axis=1)
-    return np.linalg.norm(np.gradient(model.predict(t), t[:, 0], axis=0), axis=1)
-
-
-@dataclass
-class DemoContext:
-    """Settings shared by the sections and the figures they wrote."""
-
-    letter: str = "G"
-    seed: int = 0
-    output_dir: Path | None = None
-    written: list = field(default_factory=list)
-
-    def figure(self, name, draw):
-        """Draw a figure with ``draw(plt)`` and save it as ``<output_dir>/<name>.png``.
-
-        Does nothing when no output folder is set or matplotlib is not installed.
-        """
-        if self.output_dir is None:
-            return
-        try:
-            import matplotlib
-
-            matplotlib.use("Agg")
-            import matplotlib.pyplot as plt
-        except ImportError:
-            return
-        self.output_dir.mkdir(parents=True, exist_ok=True)
-        fig = draw(plt)
-        path = self.output_dir / f"{name}.png"
-        fig.savefig(path, dpi=110, bbox_inches="tight")
-        plt.close(fig)
-        self.written.append(path)
 
 
 def _ellipse(center, covariance, n_std=2.0, n_points=60):
@@ -207,7 +161,7 @@ def reproduction_section(context):
         ):
             axes[3].plot(
                 dense[:, 0],
-                _speed(fitted[name], dense),
+                speed(fitted[name], dense),
                 color=style,
                 lw=1.2,
                 label=name,
@@ -221,38 +175,3 @@ def reproduction_section(context):
     return "T2FMP reproduction of letter demonstrations", table, notes
 
 
-SECTIONS = [
-    clustering_section,
-    reproduction_section,
-    modulation_section,
-    superposition_section,
-    *fmpec_sections,
-]
-
-
-def run_demo(context, sections=None, stream=None):
-    """Run the sections and print their tables.
-
-    Parameters
-    ----------
-    context : DemoContext
-        Letter, seed and output folder.
-    sections : list of callables, default=None
-        The sections to run; all of :data:`SECTIONS` by default.
-    stream : file-like, default=None
-        Where to print (standard output by default).
-
-    Returns
-    -------
-    results : list of (title, DataFrame, notes)
-    """
-    results = []
-    for section in SECTIONS if sections is None else sections:
-        title, table, notes = section(context)
-        print(f"\n== {title} ==", file=stream)
-        print(table.to_string(float_format=lambda v: f"{v:.4g}"), file=stream)
-        print(notes, file=stream)
-        results.append((title, table, notes))
-    if context.written:
-        print("\nFigures: " + ", ".join(str(p) for p in context.written), file=stream)
-    return results

@@ -1,9 +1,10 @@
 """Sections of ``t2fmp demo``: via-point modulation and trajectory superposition.
 
 Each section is ``section(context) -> (title, table, notes)`` and may draw a figure
-through ``context.figure(name, draw)`` (see :mod:`t2fmp_sklearn._demo`); both fit on
-the embedded letter demonstrations. The figures show the paths, the outputs over
-time and the velocity profiles (from the analytic ``predict_derivatives``).
+through ``context.figure(name, draw)`` (see :class:`~t2fmp_sklearn.demo.DemoContext`);
+both fit on the embedded letter demonstrations. The figures show the paths, the
+outputs over time and the velocity profiles (from the analytic
+``predict_derivatives``).
 """
 
 import time
@@ -15,8 +16,8 @@ from sklearn.frozen import FrozenEstimator
 from ..datasets import make_letter_demos
 from ..fuzzy import Type2FuzzyRegressor
 from ..metrics import modulation_error, refinement_test, smoothness
-from ._modulation import TrajectoryModulator
-from ._superposition import TrajectorySuperposition
+from ..primitives import TrajectoryModulator, TrajectorySuperposition
+from ._context import speed
 
 # Via-points at these fractions of the duration, off the learned trajectory by
 # _OFFSET of the letter's extent along its normal, on alternating sides.
@@ -59,13 +60,6 @@ def _median_time(func, repeat=25):
     return float(np.median(times))
 
 
-def _speed(estimator, times):
-    """Speed ``‖dξ/dt‖`` along a time grid, analytically."""
-    return np.linalg.norm(
-        estimator.predict_derivatives(times, order=1)[1][..., 0], axis=1
-    )
-
-
 def _smoothness_notes(learned, modulated, times):
     """RMS acceleration and jerk, and the refinement ratios, as text."""
     start, stop = float(times.min()), float(times.max())
@@ -99,8 +93,8 @@ def modulation_section(context):
             "x reached": reached[:, 0],
             "y reached": reached[:, 1],
             "error": np.linalg.norm(reached - via_outputs, axis=1),
-            "speed": _speed(modulator, via_inputs),
-            "learned speed": _speed(learned_modulator, via_inputs),
+            "speed": speed(modulator, via_inputs),
+            "learned speed": speed(learned_modulator, via_inputs),
         },
         index=pd.Index(range(len(via_inputs)), name="via-point"),
     )
@@ -116,7 +110,7 @@ def modulation_section(context):
         f"{_smoothness_notes(learned_modulator, modulator, times)}."
     )
     profile = np.linspace(times.min(), times.max(), _N_PROFILE)[:, None]
-    speeds = [_speed(learned_modulator, profile), _speed(modulator, profile)]
+    speeds = [speed(learned_modulator, profile), speed(modulator, profile)]
 
     def draw(plt):
         fig, axes = plt.subplots(1, 4, figsize=(16, 3.8))
@@ -186,8 +180,8 @@ def superposition_section(context):
     candidate_outputs = [c.predict(times) for _, c in candidates]
     memberships = superposition.candidate_memberships(times)
     profile = np.linspace(times.min(), times.max(), _N_PROFILE)[:, None]
-    speeds = [_speed(c, profile) for _, c in candidates]
-    superposed_speed = _speed(superposition, profile)
+    speeds = [speed(c, profile) for _, c in candidates]
+    superposed_speed = speed(superposition, profile)
 
     def draw(plt):
         fig, axes = plt.subplots(1, 4, figsize=(16, 3.8))
@@ -205,8 +199,8 @@ def superposition_section(context):
             axes[2].plot(times[:, 0], memberships[:, u], label=f"candidate {u}")
         axes[2].set(xlabel="t [s]", ylabel="priority μ_u (Eq. 24)")
         axes[2].legend(fontsize=8)
-        for u, speed in enumerate(speeds):
-            axes[3].plot(profile[:, 0], speed, ":", color=f"C{u}")
+        for u, candidate_speed in enumerate(speeds):
+            axes[3].plot(profile[:, 0], candidate_speed, ":", color=f"C{u}")
         axes[3].plot(profile[:, 0], superposed_speed, "k-", label="superposed")
         axes[3].set(xlabel="t [s]", ylabel="speed ‖dξ/dt‖", title="Velocity profile")
         axes[3].legend(fontsize=8)
