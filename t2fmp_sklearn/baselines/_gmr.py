@@ -361,7 +361,7 @@ class GMRRegressor(RegressorMixin, BaseEstimator):
         Number of output columns of ``y``.
     n_features_in_ : int
         Number of input features seen during fit.
-    feature_names_in_ : ndarray of shape (n_features_in_,)
+    feature_names_in_ : ndarray of shape (`n_features_in_`,)
         Names of features seen during fit, when ``X`` has string column names.
 
     See Also

@@ -509,7 +509,7 @@ class KMPRegressor(RegressorMixin, BaseEstimator):
         Number of outputs O.
     n_features_in_ : int
         Number of input features seen during fit.
-    feature_names_in_ : ndarray of shape (n_features_in_,)
+    feature_names_in_ : ndarray of shape (`n_features_in_`,)
         Names of features seen during fit, when ``X`` has string column names.
 
     See Also
@@ -685,7 +685,7 @@ class KMPRegressor(RegressorMixin, BaseEstimator):
         and covariance ``Σ̄`` (small: the trajectory then passes through it).
         It replaces the reference entry whose input is nearest to ``s̄`` if
         they are at most ``via_replace_distance`` apart, and is inserted
-        otherwise ([1]_, "Trajectory modulation"). The Cholesky factors are
+        otherwise ([1], "Trajectory modulation"). The Cholesky factors are
         updated in O(N²) per via-point instead of being recomputed. This
         estimator is not changed.
 

@@ -245,7 +245,7 @@ class EnvironmentClassifier(
         Whether the clustering met ``tol`` before ``max_iter``.
     n_features_in_ : int
         Number of features (dimensions) seen during fit.
-    feature_names_in_ : ndarray of shape (n_features_in_,)
+    feature_names_in_ : ndarray of shape (`n_features_in_`,)
         Names of features seen during fit, when ``X`` has string column names.
 
     See Also

@@ -1,6 +1,6 @@
 """FMPEC: collision avoidance of a T2FMP trajectory, Algorithm 3 of [1].
 
-Notation (Section III-C of [1]; ``docs/user_guide/fmpec.md``): a T2FMP reproduces
+Notation (Section III-C of [1]; ``docs/user_guide/fmpec.rst``): a T2FMP reproduces
 positions ``ξ(s) ∈ R^O`` (``O`` = 2 or 3) along the evaluation inputs ``s(k)``; an
 environment classifier gives ``Γ`` (Eq. (29), ``< 1`` in the collision area);
 ``p_o`` is a known free point (the origin), ``p_s`` the anchor of the shape-keeping
@@ -312,7 +312,7 @@ class FMPEC(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
         Number of position coordinates (2 or 3).
     n_features_in_ : int
         Number of inputs.
-    feature_names_in_ : ndarray of shape (n_features_in_,)
+    feature_names_in_ : ndarray of shape (`n_features_in_`,)
         Names of the inputs, when ``X`` has string column names.
 
     See Also
@@ -323,7 +323,7 @@ class FMPEC(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
 
     Notes
     -----
-    Where the printed algorithm is ambiguous (``docs/user_guide/fmpec.md``):
+    Where the printed algorithm is ambiguous (``docs/user_guide/fmpec.rst``):
 
     - the check is certified between evaluation inputs (the closed form of ``Γ``
       bounded on each segment, bisected in the input where the bound fails,

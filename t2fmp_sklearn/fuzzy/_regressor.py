@@ -284,7 +284,7 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         Number of output columns.
     n_features_in_ : int
         Number of inputs ``I``.
-    feature_names_in_ : ndarray of shape (n_features_in_,)
+    feature_names_in_ : ndarray of shape (`n_features_in_`,)
         Names of the inputs, when ``X`` has string column names.
 
     See Also

@@ -1,4 +1,4 @@
-"""Trajectory modulation and superposition of the T2FMP (Section III.A-B of [1]).
+"""Trajectory modulation and superposition of the T2FMP (Section III.A-B of [1]_).
 
 - :class:`TrajectoryModulator`: via-points and end-points, Algorithm 2 (Eqs. 20-22);
 - :class:`TrajectorySuperposition`: several candidate trajectories blended so that

@@ -270,7 +270,7 @@ class TrajectorySuperposition(RegressorMixin, _BaseComposition):
         Number of outputs.
     n_features_in_ : int
         Number of inputs.
-    feature_names_in_ : ndarray of shape (n_features_in_,)
+    feature_names_in_ : ndarray of shape (`n_features_in_`,)
         Names of the inputs, when ``X`` has string column names.
 
     See Also

@@ -258,7 +258,7 @@ def modulate_model(
         ``ξ̂_r(i)``, finite.
     threshold : float
         ``ζ`` of Eq. (21), in input units.
-    via_coef : {"smooth", "global", "min_divergence", "tangent", "nearest", \\
+    via_coef : {"smooth", "global", "min_divergence", "tangent", "nearest", \
             "min_norm"}, default="smooth"
         The solution of Eq. (22).
     via_width : float, default=1.0
