@@ -1,4 +1,7 @@
-"""Baselines: Gaussian mixture regression and kernelized movement primitives.
+"""Baselines: GMR and KMP
+======================
+
+Gaussian mixture regression and kernelized movement primitives.
 
 Learns the letter G from twelve synthetic demonstrations with GMR and KMP
 (8 components each, as in the T2FMP paper's comparison), scores both with the

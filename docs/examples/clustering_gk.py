@@ -1,4 +1,7 @@
-"""G-K clustering of letter demonstrations: clusters follow the trajectory segments.
+"""G-K clustering of letter demonstrations
+=======================================
+
+The clusters follow the trajectory segments.
 
 Fits `GKClustering` on (t, x) pairs of 12 embedded demonstrations of the letter G and
 prints, for each cluster, its centre and the spread along its main axes: elongated

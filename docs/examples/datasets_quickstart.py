@@ -1,4 +1,7 @@
-"""Quickstart: the package's own demonstration data and point clouds.
+"""Demonstrations and point clouds
+===============================
+
+A quickstart with the package's own demonstration data and point clouds.
 
 Generates handwriting-like demonstrations of the letter G, shows the layout the
 estimators expect (``X`` time, ``y`` positions, ``groups`` demonstration ids),

@@ -1,4 +1,7 @@
-"""Environment classification: collision and free space around point clouds.
+"""Environment classification
+==========================
+
+Tell collision from free space around point clouds.
 
 Fits :class:`~t2fmp_sklearn.environment.EnvironmentClassifier` (Eqs. (26)-(29) of
 the paper: 20 fuzzy clusters, gain 2) to a non-convex 2-D cloud (a thick C) and a

@@ -1,4 +1,7 @@
-"""Collision avoidance with FMPEC: bend a learned trajectory around a point cloud.
+"""Collision avoidance with FMPEC
+==============================
+
+Bend a learned trajectory around a point cloud.
 
 Learns a T2FMP from five noisy demonstrations, finds with
 :class:`~t2fmp_sklearn.environment.EnvironmentClassifier` (Eq. (29)) where its

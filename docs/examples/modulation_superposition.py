@@ -1,4 +1,7 @@
-"""Via-point modulation and superposition of a T2FMP learned from letter demonstrations.
+"""Via-point modulation and superposition
+======================================
+
+A T2FMP learned from letter demonstrations, step by step:
 
 1. Learn a T2FMP (10 clusters per output) from 12 embedded demonstrations of the
    letter S, wrapped in a `TrajectoryModulator` without via-points.

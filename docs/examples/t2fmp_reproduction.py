@@ -1,4 +1,7 @@
-"""Reproduce a letter with the T2FMP, its type-1 variant and the paper-exact model.
+"""Reproducing a letter
+====================
+
+The T2FMP, its type-1 variant and the paper-exact identification on one letter.
 
 Fits the three on 12 embedded demonstrations of the letter A and prints Et (mean
 distance to the demonstrations) and St (smoothness), with the pointwise geometric
