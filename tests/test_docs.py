@@ -1,171 +1,141 @@
 """Tests that keep the documentation true to the code.
 
-1. ``docs/api.md`` is what ``docs/_build_api.py`` generates from the docstrings.
+1. The documentation builds with Sphinx without a warning, with a page for every
+   public object of the package.
 2. Every ``docs/examples/*.py`` script runs.
-3. Every numbered equation of the paper has a row in ``docs/equations.md``.
-4. The ```` ```python run ```` code blocks of the Markdown pages run.
+3. Every numbered equation of the paper has a row in ``docs/equations.rst``.
+4. The runnable code blocks of the pages (``.. code-block:: python`` with
+   ``:class: run``) run, page by page, in order.
 5. The README's command lines run as written, without an activated environment.
 """
 
-import importlib.util
+import importlib
+import inspect
 import os
+import pkgutil
 import re
+import shutil
 import subprocess
 import sys
+import textwrap
 from pathlib import Path
 
 import pytest
+from docutils import nodes
+from docutils.core import publish_doctree
+
+import t2fmp_sklearn
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
 N_EQUATIONS = 39
-_FENCE_OPEN = re.compile(r"^```\s*python\b(?P<info>.*)$")
+# What a build writes into docs/ itself (autosummary stubs, the gallery pages).
+GENERATED = ("_build", "generated", "auto_examples", "sg_execution_times.rst")
 
 
-def _load_builder():
-    spec = importlib.util.spec_from_file_location("_build_api", DOCS / "_build_api.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+# ---------------------------------------------------------------------------
+# 1. Sphinx build
+# ---------------------------------------------------------------------------
+
+
+def build_docs(source, output):
+    """Build the HTML documentation of ``source`` into ``output`` as the README
+    says, warnings as errors, the gallery rendered without running the examples."""
+    command = [
+        sys.executable, "-m", "sphinx", "-W", "--keep-going", "-q", "-b", "html",
+        "-D", "plot_gallery=0", "-d", str(output / "doctrees"),
+        str(source), str(output / "html"),
+    ]
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    return subprocess.run(command, env=env, capture_output=True, text=True, timeout=600)
+
+
+def public_objects():
+    """(module name, name) of the classes and functions of the package that a
+    public module lists in ``__all__``."""
+    names = [t2fmp_sklearn.__name__] + [
+        info.name
+        for info in pkgutil.walk_packages(t2fmp_sklearn.__path__, "t2fmp_sklearn.")
+        if not any(part.startswith("_") for part in info.name.split("."))
+    ]
+    found = []
+    for module in map(importlib.import_module, names):
+        for name in getattr(module, "__all__", ()):
+            obj = getattr(module, name)
+            if inspect.isclass(obj) or inspect.isroutine(obj):
+                if obj.__module__.startswith("t2fmp_sklearn"):
+                    found.append((module.__name__, name))
+    return found
 
 
 @pytest.fixture(scope="module")
-def builder():
-    return _load_builder()
+def built_docs(tmp_path_factory):
+    """The documentation built from a copy of docs/, so that the build leaves
+    the working tree as it was."""
+    tmp = tmp_path_factory.mktemp("docs")
+    source = tmp / "docs"
+    shutil.copytree(DOCS, source, ignore=shutil.ignore_patterns(*GENERATED))
+    result = build_docs(source, tmp)
+    return tmp / "html", result
 
 
-# ---------------------------------------------------------------------------
-# 1. API reference
-# ---------------------------------------------------------------------------
+@pytest.mark.slow
+def test_docs_build_without_warnings(built_docs):
+    html, result = built_docs
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-6000:]
+    assert "WARNING" not in result.stderr, result.stderr[-6000:]
+    for page in ("index", "getting_started", "architecture", "equations", "api"):
+        assert (html / f"{page}.html").is_file(), page
+    gallery = sorted(p.stem for p in (html / "auto_examples").glob("*.html"))
+    scripts = sorted(p.stem for p in (DOCS / "examples").glob("*.py"))
+    assert set(scripts) <= set(gallery), gallery
 
 
-def test_api_reference_is_up_to_date(builder):
-    assert builder.main(["--check"]) == 0, (
-        "docs/api.md is out of date: run `python docs/_build_api.py`"
+@pytest.mark.slow
+def test_api_reference_has_a_page_for_every_public_object(built_docs):
+    html, result = built_docs
+    assert result.returncode == 0, result.stderr[-6000:]
+    pages = {p.stem for p in (html / "generated").glob("*.html")}
+    documented = {page.rsplit(".", 1)[-1] for page in pages}
+    objects = public_objects()
+    assert len(objects) >= 40
+    missing = [f"{module}.{name}" for module, name in objects if name not in documented]
+    assert not missing, missing
+    # Re-exported objects are documented once, in the deepest module.
+    assert "t2fmp_sklearn.cluster.GKClustering" in pages
+    assert "t2fmp_sklearn.GKClustering" not in pages
+
+
+@pytest.mark.slow
+def test_docs_build_fails_on_a_warning(tmp_path):
+    source = tmp_path / "source"
+    source.mkdir()
+    (source / "conf.py").write_text(  # the value the build command overrides
+        'def setup(app):\n    app.add_config_value("plot_gallery", "True", "html")\n'
     )
+    (source / "index.rst").write_text("Title\n=====\n\nText.\n")
+    assert build_docs(source, tmp_path / "clean").returncode == 0
+    (source / "index.rst").write_text("Title\n=====\n\nSee :doc:`missing`.\n")
+    result = build_docs(source, tmp_path / "broken")
+    assert result.returncode != 0
+    assert "missing" in result.stderr
 
 
-def test_api_check_detects_a_stale_file(builder, tmp_path):
-    target = tmp_path / "api.md"
-    assert builder.main(["--check", "--output", str(target)]) == 1  # missing
-    assert builder.main(["--output", str(target)]) == 0
-    assert builder.main(["--check", "--output", str(target)]) == 0
-    target.write_text(target.read_text() + "edited by hand\n")
-    assert builder.main(["--check", "--output", str(target)]) == 1
-
-
-def test_api_reference_documents_every_public_object(builder):
-    # A re-exported object is documented once, under the deepest module.
-    headings = re.findall(r"^### `(.+)`$", builder.build_api(), flags=re.M)
-    documented = {heading.rsplit(".", 1)[-1] for heading in headings}
-    assert len(headings) == len(set(headings))
-    for module in builder._import_modules():
-        for name, _ in builder._public_objects(module):
-            assert name in documented, f"{module.__name__}.{name}"
-
-
-SAMPLE_DOC = """Summarise in one line.
-
-Longer text with ``code`` and :func:`~sklearn.metrics.get_scorer`.
-
-Parameters
-----------
-X : array-like of shape (n_samples, n_features)
-    The data.
-
-    A second paragraph.
-**kwargs : dict
-    Passed on.
-
-Returns
--------
-ndarray of shape (n_samples,)
-    Labels.
-
-See Also
---------
-other_function : Does the other thing.
-
-Examples
---------
-Some prose.
-
->>> 1 + 1
-2
-"""
-
-
-def test_own_parser_splits_numpydoc_sections(builder):
-    sections = builder.parse_docstring(SAMPLE_DOC)
-    assert [title for title, _ in sections] == [
-        None, "Parameters", "Returns", "See Also", "Examples",
+def test_pages_are_restructured_text():
+    # Sphinx reads .rst only: a Markdown page would silently drop out of the docs.
+    markdown = [
+        p.relative_to(DOCS) for p in DOCS.rglob("*.md")
+        if not set(p.relative_to(DOCS).parts) & set(GENERATED)
     ]
-    entries = builder._entries(sections[1][1])
-    assert [head for head, _ in entries] == [
-        "X : array-like of shape (n_samples, n_features)", "**kwargs : dict",
-    ]
-    assert entries[0][1] == ["The data.", "", "A second paragraph."]
+    assert not markdown
 
 
-def test_rendered_docstring_is_markdown(builder):
-    text = "\n".join(builder.render_docstring(builder.parse_docstring(SAMPLE_DOC)))
-    assert "Longer text with `code` and `get_scorer`." in text
-    assert "**Parameters**" in text
-    assert "- **X** : array-like of shape (n_samples, n_features)" in text
-    assert "  A second paragraph." in text
-    assert r"- **\*\*kwargs** : dict" in text
-    assert "- **other_function** : Does the other thing." in text
-    assert "Some prose.\n\n```python\n>>> 1 + 1\n2\n```" in text
-
-
-def test_signatures_hide_object_addresses(builder):
-    def func(a, key=lambda: None, *, b=2):
-        """Doc."""
-
-    signature = builder._signature(func, "func")
-    assert " at 0x" not in signature
-    assert signature.startswith("func(a, key=<function ") and signature.endswith(
-        ", *, b=2)"
-    )
-
-
-def test_class_lists_public_methods_without_estimator_machinery(builder):
-    from sklearn.base import BaseEstimator, RegressorMixin
-
-    class Model(RegressorMixin, BaseEstimator):
-        """A model."""
-
-        def __init__(self, size=1):
-            self.size = size
-
-        def fit(self, X, y=None):
-            """Fit the model."""
-            return self
-
-        def predict(self, X, *, return_std=False):
-            """Predict with the model."""
-
-        def _private(self):
-            """Not listed."""
-
-    Model.__module__ = "t2fmp_sklearn._model"
-    parse = builder.parse_docstring
-    lines = builder._render_object("t2fmp_sklearn.Model", Model, parse)
-    text = "\n".join(lines)
-    assert "class Model(size=1)" in text
-    methods = [line for line in lines if line.startswith("- `")]
-    assert methods == [
-        "- `fit(X, y=None)`: Fit the model.",
-        "- `predict(X, *, return_std=False)`: Predict with the model.",
-        "- `score(X, y, sample_weight=None)`: from `sklearn`'s `RegressorMixin`",
-    ]
-
-
-def test_own_parser_agrees_with_numpydoc(builder):
-    pytest.importorskip("numpydoc")
-    text_own = builder.build_api(use_numpydoc=False)
-    text_numpydoc = builder.build_api(use_numpydoc=True)
-    assert text_own == text_numpydoc
+def test_build_needs_no_network():
+    # intersphinx downloads its inventories during the build.
+    conf = (DOCS / "conf.py").read_text(encoding="utf-8")
+    extensions = re.search(r"^extensions = \[(.*?)\]", conf, flags=re.M | re.S)
+    assert extensions and "sphinx_gallery.gen_gallery" in extensions[1]
+    assert "intersphinx" not in extensions[1]
 
 
 # ---------------------------------------------------------------------------
@@ -218,15 +188,25 @@ def test_script_runner_environment_and_failure(tmp_path):
 # ---------------------------------------------------------------------------
 
 
+def table_rows(text):
+    """The cells' text of every row of every table of a reStructuredText text
+    (roles that plain docutils does not know are kept as their source)."""
+    settings = {"report_level": 5, "halt_level": 5, "warning_stream": False}
+    doctree = publish_doctree(text, settings_overrides=settings)
+    for message in list(doctree.findall(nodes.system_message)):
+        message.parent.remove(message)
+    return [
+        [entry.astext().strip() for entry in row.findall(nodes.entry)]
+        for row in doctree.findall(nodes.row)
+    ]
+
+
 def _equation_cells():
-    """First cell of every table row of docs/equations.md."""
-    cells = []
-    for line in (DOCS / "equations.md").read_text(encoding="utf-8").splitlines():
-        if line.startswith("|") and not re.match(r"^\|\s*-+", line):
-            columns = [c.strip() for c in line.strip().strip("|").split("|")]
-            assert len(columns) == 3, f"row without Equation | What | Code: {line}"
-            cells.append(columns[0])
-    return cells
+    """First cell of every table row of docs/equations.rst."""
+    rows = table_rows((DOCS / "equations.rst").read_text(encoding="utf-8"))
+    for row in rows:
+        assert len(row) == 3, f"row without Equation | What | Code: {row}"
+    return [row[0] for row in rows]
 
 
 @pytest.mark.parametrize("number", range(1, N_EQUATIONS + 1))
@@ -234,71 +214,126 @@ def test_every_equation_has_a_row(number):
     assert f"({number})" in _equation_cells()
 
 
-# ---------------------------------------------------------------------------
-# 4. Runnable code blocks of the Markdown pages
-# ---------------------------------------------------------------------------
+def test_table_rows_reads_list_tables():
+    text = (
+        ".. list-table::\n   :header-rows: 1\n\n"
+        "   * - Equation\n     - What\n     - Code\n"
+        "   * - \\(1)\n     - a rule\n     - :class:`Model <pkg.Model>`\n"
+    )
+    rows = table_rows(text)
+    assert [row[0] for row in rows] == ["Equation", "(1)"]
+    assert all(len(row) == 3 for row in rows)
 
 
-def python_run_blocks(text):
-    """The ```` ```python run ```` blocks of a Markdown text.
+# ---------------------------------------------------------------------------
+# 4. Runnable code blocks of the pages
+# ---------------------------------------------------------------------------
+
+_DIRECTIVE = re.compile(r"^(?P<indent> *)\.\. code-block:: *(?P<language>\S*)\s*$")
+_OPTION = re.compile(r"^ +:(?P<name>[\w-]+):(?P<value>.*)$")
+
+
+def _is_run(options):
+    return "run" in options.get("class", "").split()
+
+
+def runnable_blocks(text):
+    """The code blocks of a reStructuredText text marked to run: a
+    ``.. code-block:: python`` directive with the option ``:class: run``.
 
     Returns
     -------
     blocks : list of (int, str)
-        Line number of the opening fence and code of every block, in order.
+        Line number of the first line of code and the code of every block, in
+        order.
     """
-    blocks, code, start = [], None, 0
-    for number, line in enumerate(text.splitlines(), start=1):
-        opening = _FENCE_OPEN.match(line)
-        if code is None and opening and "run" in opening["info"].split():
-            code, start = [], number
-        elif code is not None and line.strip() == "```":
-            blocks.append((start, "\n".join(code) + "\n"))
-            code = None
-        elif code is not None:
-            code.append(line)
-    if code is not None:
-        raise ValueError(f"unclosed ```python run block opened at line {start}")
+    lines = text.splitlines()
+    blocks, number = [], 0
+    while number < len(lines):
+        directive = _DIRECTIVE.match(lines[number])
+        number += 1
+        if not directive:
+            continue
+        options = {}
+        while number < len(lines) and _OPTION.match(lines[number]):
+            option = _OPTION.match(lines[number])
+            options[option["name"]] = option["value"].strip()
+            number += 1
+        indent = len(directive["indent"])
+        body = []
+        while number < len(lines) and (
+            not lines[number].strip()
+            or len(lines[number]) - len(lines[number].lstrip()) > indent
+        ):
+            body.append(lines[number])
+            number += 1
+        if not _is_run(options):
+            continue
+        if directive["language"] != "python":
+            raise ValueError(
+                f"line {number}: only python blocks can run, not "
+                f"{directive['language']!r}"
+            )
+        first = next((i for i, line in enumerate(body) if line.strip()), None)
+        if first is None:
+            raise ValueError(f"empty runnable block before line {number + 1}")
+        start = number - len(body) + first + 1  # 1-based line of the first code
+        while not body[-1].strip():
+            body.pop()
+        blocks.append((start, textwrap.dedent("\n".join(body[first:])) + "\n"))
     return blocks
 
 
-def run_markdown_blocks(path):
-    """Execute the runnable blocks of a Markdown file, in order, in one namespace."""
+def run_page_blocks(path):
+    """Execute the runnable blocks of a page, in order, in one namespace; a
+    traceback names the page and its line numbers."""
     namespace = {"__name__": "__main__"}
-    for start, code in python_run_blocks(path.read_text(encoding="utf-8")):
-        exec(compile(code, f"{path.name}, block at line {start}", "exec"), namespace)
+    for start, code in runnable_blocks(path.read_text(encoding="utf-8")):
+        padded = "\n" * (start - 1) + code  # line numbers of the page
+        exec(compile(padded, str(path), "exec"), namespace)
 
 
 def _page_params():
-    pages = sorted([*DOCS.glob("*.md"), *(DOCS / "user_guide").glob("*.md")])
-    runnable = [p for p in pages if python_run_blocks(p.read_text(encoding="utf-8"))]
+    pages = sorted([*DOCS.glob("*.rst"), *(DOCS / "user_guide").glob("*.rst")])
+    runnable = [p for p in pages if runnable_blocks(p.read_text(encoding="utf-8"))]
     if not runnable:
-        skip = pytest.mark.skip(reason="no ```python run block in docs")
+        skip = pytest.mark.skip(reason="no runnable code block in docs")
         return [pytest.param(None, marks=skip)]
     return [pytest.param(path, id=str(path.relative_to(DOCS))) for path in runnable]
 
 
 @pytest.mark.parametrize("page", _page_params())
-def test_markdown_code_blocks_run(page, tmp_path, monkeypatch):
+def test_page_code_blocks_run(page, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # pages may write files
     monkeypatch.setenv("MPLBACKEND", "Agg")
-    run_markdown_blocks(page)
+    run_page_blocks(page)
 
 
 def test_block_runner_shares_namespace_and_fails_loudly(tmp_path):
-    page = tmp_path / "page.md"
+    page = tmp_path / "page.rst"
     page.write_text(
-        "```python run\nx = 2\n```\n\n```python\nraise SystemExit\n```\n\n"
-        "```python run\nassert x == 2\ny = x * 3\n```\n"
+        "Text.\n\n.. code-block:: python\n   :class: run\n\n   x = 2\n\n"
+        ".. code-block:: python\n\n   raise SystemExit\n\n"
+        "- item\n\n  .. code-block:: python\n     :caption: nested\n"
+        "     :class: example run\n\n     if x == 2:\n\n         y = x * 3\n"
+        "     assert y == 6\n\nAfter.\n"
     )
-    assert [start for start, _ in python_run_blocks(page.read_text())] == [1, 9]
-    run_markdown_blocks(page)
-    page.write_text("```python run\nassert 1 == 2, 'wrong'\n```\n")
-    with pytest.raises(AssertionError, match="wrong"):
-        run_markdown_blocks(page)
-    with pytest.raises(ValueError, match="unclosed"):
-        python_run_blocks("```python run\nx = 1\n")
-
+    blocks = runnable_blocks(page.read_text())
+    assert [start for start, _ in blocks] == [6, 18]
+    assert blocks[1][1] == "if x == 2:\n\n    y = x * 3\nassert y == 6\n"
+    run_page_blocks(page)
+    page.write_text(
+        "Text.\n\n.. code-block:: python\n   :class: run\n\n   x = 1\n"
+        "   assert x == 2, 'wrong'\n"
+    )
+    with pytest.raises(AssertionError, match="wrong") as failure:
+        run_page_blocks(page)
+    frame = failure.traceback[-1]
+    assert (Path(str(frame.path)), frame.lineno + 1) == (page, 7)
+    with pytest.raises(ValueError, match="only python"):
+        runnable_blocks(".. code-block:: bash\n   :class: run\n\n   ls\n")
+    with pytest.raises(ValueError, match="empty"):
+        runnable_blocks(".. code-block:: python\n   :class: run\n\nText.\n")
 
 # ---------------------------------------------------------------------------
 # 5. Command lines of the README
