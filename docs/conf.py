@@ -59,10 +59,9 @@ autosummary_generate = True
 # The summary of an API table ends at the first full stop: not at "Eq." and the
 # like, with which most summaries here cite the paper.
 autosummary.WELL_KNOWN_ABBREVIATIONS = (
-    *autosummary.WELL_KNOWN_ABBREVIATIONS, " Eq.", " Eqs.", " Fig.", " e.g.", " vs."
+    *getattr(autosummary, "WELL_KNOWN_ABBREVIATIONS", ()),
+    *(" Eq.", " Eqs.", " Fig.", " e.g.", " vs."),
 )
-autosummary_ignore_module_all = False
-autosummary_imported_members = True
 autodoc_default_options = {"member-order": "groupwise"}
 autodoc_typehints = "none"
 add_module_names = False
