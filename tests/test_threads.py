@@ -12,10 +12,10 @@ import pytest
 from threadpoolctl import threadpool_info, threadpool_limits
 
 from t2fmp_sklearn import Type2FuzzyRegressor
-from t2fmp_sklearn._threads import single_blas_thread
 from t2fmp_sklearn.datasets import make_letter_demos, make_point_cloud
 from t2fmp_sklearn.environment import EnvironmentClassifier
 from t2fmp_sklearn.fuzzy import OutputBounds, SlopeBounds
+from t2fmp_sklearn.utils import single_blas_thread
 
 
 def _blas_threads(limited_only=False):
@@ -50,7 +50,7 @@ def two_blas_threads():
 _INTERLEAVED = """
 import json, threading
 from threadpoolctl import threadpool_info
-from t2fmp_sklearn._threads import single_blas_thread
+from t2fmp_sklearn.utils import single_blas_thread
 
 def counts():
     return sorted(

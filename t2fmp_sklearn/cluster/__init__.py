@@ -1,6 +1,6 @@
 """Gustafson-Kessel fuzzy clustering and the fuzzy-membership mathematics it shares."""
 
-from ._fuzzy_math import (
+from .._fuzzy_math import (
     fuzzy_covariances,
     fuzzy_memberships,
     norm_inducing_matrices,

@@ -35,24 +35,17 @@ from sklearn.base import (
     ClassNamePrefixFeaturesOutMixin,
     ClusterMixin,
     TransformerMixin,
-    _fit_context,
 )
 from sklearn.cluster import kmeans_plusplus
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.utils import check_random_state
-from sklearn.utils._param_validation import Interval, StrOptions
-from sklearn.utils.validation import (
-    _check_sample_weight,
-    check_is_fitted,
-    validate_data,
-)
+from sklearn.utils.validation import check_is_fitted, validate_data
 
-from .._threads import single_blas_thread
-from ._fuzzy_math import (
+from .._fuzzy_math import (
     DISTANCE_LIMIT,
-    _distances_ln,
-    _memberships_ln,
-    _regularize,
+    check_representable,
+    cluster_distances,
+    cluster_memberships,
     fast_power,
     fuzzy_covariances,
     moments_to_covariances,
@@ -61,7 +54,17 @@ from ._fuzzy_math import (
     quadratic_coefficients,
     quadratic_features,
     reference_scale,
+    regularized_spectrum,
+    standardization,
     whitened_distances,
+)
+from ..utils import (
+    Interval,
+    StrOptions,
+    _check_sample_weight,
+    _fit_context,
+    check_positive_weights,
+    single_blas_thread,
 )
 
 
@@ -95,62 +98,6 @@ class GKResult(NamedTuple):
     converged: bool
 
 
-def standardization(X, sample_weight=None):
-    """Weighted mean and scale per feature; constant features get scale one.
-
-    Computed on the data divided by each column's largest magnitude, so that the
-    squares of neither tiny (1e-150) nor huge (1e150) values leave float64. A
-    feature whose spread is below round-off of its magnitude (``1e-12 |mean|``) is
-    constant and left unscaled.
-
-    Parameters
-    ----------
-    X : ndarray of shape (n_samples, n_features)
-    sample_weight : ndarray of shape (n_samples,), default=None
-
-    Returns
-    -------
-    mean : ndarray of shape (n_features,)
-    scale : ndarray of shape (n_features,)
-        Positive standard deviations.
-    """
-    peak = np.max(np.abs(X), axis=0)
-    peak = np.where(peak > 0.0, peak, 1.0)
-    unit = X / peak
-    mean = np.average(unit, axis=0, weights=sample_weight)
-    spread = np.sqrt(np.average((unit - mean) ** 2, axis=0, weights=sample_weight))
-    constant = spread <= 1e-12 * np.abs(mean)
-    return mean * peak, np.where(constant, 1.0, spread * peak)
-
-
-def check_representable(scale, what):
-    """Raise a ValueError if a feature's spread has no normal float64 square.
-
-    The squared spread is the unit of the covariances of Eq. (7) and of the
-    squared distances of Eqs. (4), (15) and (28) in the units of the data; the
-    model cannot be stated in those units when it over- or underflows.
-
-    Parameters
-    ----------
-    scale : ndarray of shape (n_features,)
-        Spreads from :func:`standardization`.
-    what : str
-        The data named in the message ("X", "y").
-    """
-    info = np.finfo(np.float64)
-    with np.errstate(over="ignore", under="ignore"):
-        square = scale * scale
-    bad = np.flatnonzero(~((square >= info.tiny) & (square <= info.max)))
-    if bad.size:
-        raise ValueError(
-            f"{what} column(s) {bad.tolist()} have a spread (standard deviation) of "
-            f"{[float(f'{v:.3g}') for v in scale[bad]]}, whose square (the unit of "
-            "the covariances and squared distances of Eqs. (4)-(7)) is not "
-            "representable in float64 (spreads from about 1.5e-154 to 1.3e154 "
-            f"are); express {what} in other units."
-        )
-
-
 def _initial_memberships(Z, n_clusters, fuzzifier, init, sample_weight, random_state):
     """Memberships (n_clusters, n_samples) to start the alternating optimisation."""
     if isinstance(init, str) and init == "random":
@@ -163,14 +110,14 @@ def _initial_memberships(Z, n_clusters, fuzzifier, init, sample_weight, random_s
     else:
         centers = init
     identity = np.broadcast_to(np.eye(Z.shape[1]), (n_clusters,) + (Z.shape[1],) * 2)
-    return _memberships_ln(_distances_ln(Z, centers, identity), fuzzifier)
+    return cluster_memberships(cluster_distances(Z, centers, identity), fuzzifier)
 
 
 class _Context(NamedTuple):
     """Constants of one clustering problem on standardised data."""
 
     features: np.ndarray  # quadratic features, (n_quadratic, n_samples)
-    points: np.ndarray  # the standardised data, feature-major (n_features, n_samples)
+    points: np.ndarray  # the standardised data, (n_samples, n_features)
     n_features: int
     sample_weight: np.ndarray | None
     fuzzifier: float
@@ -213,7 +160,7 @@ def _moments(weights, ctx):
     flat = eigenvalues[:, 0] < 1e-8 * np.abs(eigenvalues[:, -1])
     if flat.any():
         covariances[flat] = fuzzy_covariances(
-            ctx.points.T, centers[flat], weights[flat].T
+            ctx.points, centers[flat], weights[flat].T
         )
     return np.concatenate([centers.ravel(), covariances.ravel()])
 
@@ -247,14 +194,14 @@ def _evaluate(theta, ctx):
     d = ctx.n_features
     centers = theta[: n_clusters * d].reshape(n_clusters, d)
     raw = theta[n_clusters * d :].reshape(n_clusters, d, d)
-    covariances, eigenvalues, eigenvectors = _regularize(
+    covariances, eigenvalues, eigenvectors = regularized_spectrum(
         raw, ctx.reference_scale, ctx.blend, ctx.max_condition
     )
     norm_matrices = norm_inducing_matrices(eigenvalues, eigenvectors, ctx.volume)
     distances = _training_distances(
         centers, norm_matrices, eigenvalues, eigenvectors, ctx
     )
-    memberships = _memberships_ln(distances, ctx.fuzzifier)
+    memberships = cluster_memberships(distances, ctx.fuzzifier)
     weights = _weights(memberships, ctx)
     objective = float(np.vdot(weights, distances))
     state = _State(centers, covariances, norm_matrices, memberships, objective)
@@ -408,7 +355,7 @@ def gustafson_kessel(
     )
     ctx = _Context(
         features=quadratic_features(Z),
-        points=np.ascontiguousarray(Z.T),
+        points=Z,
         n_features=n_features,
         sample_weight=sample_weight,
         fuzzifier=float(fuzzifier),
@@ -631,13 +578,7 @@ class GKClustering(
             sample_weight = _check_sample_weight(
                 sample_weight, X, ensure_non_negative=True
             )
-            n_positive = int(np.count_nonzero(sample_weight > 0))
-            if n_positive < self.n_clusters:
-                raise ValueError(
-                    f"sample_weight has {n_positive} positive weight(s); "
-                    f"n_clusters={self.n_clusters} clusters need at least as many "
-                    "samples of positive weight."
-                )
+            check_positive_weights(sample_weight, self.n_clusters)
         init = self.init
         if not isinstance(init, str):
             init = np.asarray(init, dtype=np.float64)
@@ -681,14 +622,14 @@ class GKClustering(
 
     def _memberships(self, X):
         """Memberships (n_clusters, n_samples) and distances of validated ``X``."""
-        distances = _distances_ln(X, self.cluster_centers_, self.norm_matrices_)
+        distances = cluster_distances(X, self.cluster_centers_, self.norm_matrices_)
         if np.any(distances >= DISTANCE_LIMIT):  # the ratios of Eq. (5) are lost
             raise ValueError(
                 "X holds points so far from the clusters (up to "
                 f"{float(np.max(np.abs(X))):.3g}) that their squared distances "
                 "overflow float64."
             )
-        return _memberships_ln(distances, self.fuzzifier), distances
+        return cluster_memberships(distances, self.fuzzifier), distances
 
     def transform(self, X):
         """Fuzzy memberships of ``X`` in each cluster, Eq. (5).

@@ -18,7 +18,8 @@ import pandas as pd
 from scipy.integrate import cumulative_trapezoid
 from scipy.interpolate import BSpline
 from sklearn.utils import check_random_state
-from sklearn.utils._param_validation import Interval, validate_params
+
+from ..utils import Interval, validate_params
 
 # One stroke per letter: rows (x, y, multiplicity). A control point repeated three
 # times makes the cubic spline pass through it with a sharp corner (a pen reversal or

@@ -20,7 +20,8 @@ import numpy as np
 import pandas as pd
 from scipy.io import loadmat
 from scipy.io.matlab import MatReadError, mat_struct
-from sklearn.utils._param_validation import Interval, validate_params
+
+from ..utils import Interval, validate_params
 
 # Sampling period of the PbDlib 2Dletters files, which store no time.
 _DEFAULT_DT = 0.01

@@ -12,7 +12,8 @@ from numbers import Integral, Real
 
 import numpy as np
 from sklearn.utils import check_random_state
-from sklearn.utils._param_validation import Interval, validate_params
+
+from ..utils import Interval, validate_params
 
 
 def _split_counts(n_points, areas, rng):

@@ -44,7 +44,7 @@ from typing import NamedTuple
 import numpy as np
 from sklearn.utils import gen_batches
 
-_TINY = np.finfo(np.float64).tiny
+from .._fuzzy_math import TINY
 
 #: Halvings of an evaluation segment before it is declared not certified: a piece
 #: of 1/4096 of the segment.
@@ -159,7 +159,7 @@ def core_surface(form, n_directions=64):
     directions = _unit_directions(n_dims, n_directions * max(1, n_dims - 1))
     eigenvalues, eigenvectors = np.linalg.eigh(form.norm_matrices)
     # x - e = sqrt(λη²) V Λ^(-1/2) u has D = λη² for a unit u.
-    radii = np.sqrt(form.threshold / np.maximum(eigenvalues, _TINY))
+    radii = np.sqrt(form.threshold / np.maximum(eigenvalues, TINY))
     offsets = np.einsum("cij,cj,nj->cni", eigenvectors, radii, directions)
     return (form.centers[:, None, :] + offsets).reshape(-1, n_dims)
 
@@ -182,7 +182,7 @@ def loss_from_distances(distances, fuzzifier):
     loss : ndarray of shape (n_samples,)
     """
     smallest = distances.min(axis=1, keepdims=True)
-    ratio = np.maximum(smallest, _TINY) / np.maximum(distances, _TINY)
+    ratio = np.maximum(smallest, TINY) / np.maximum(distances, TINY)
     total = np.sum(ratio ** (1.0 / (fuzzifier - 1.0)), axis=1)
     return smallest[:, 0] * total ** (1.0 - fuzzifier)
 
@@ -211,7 +211,7 @@ def segment_distance_minima(start, end, form):
     curvature = np.einsum("nci,ni->nc", A_chord, chord)
     slope = np.einsum("nci,nci->nc", A_chord, offset)
     value = np.einsum("nci,nci->nc", A_offset, offset)
-    flat = curvature <= _TINY
+    flat = curvature <= TINY
     tau = np.clip(-slope / np.where(flat, 1.0, curvature), 0.0, 1.0)
     tau[flat] = 0.0
     return np.maximum(value + tau * (2.0 * slope + curvature * tau), 0.0)

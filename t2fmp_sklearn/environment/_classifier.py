@@ -34,23 +34,21 @@ from sklearn.base import (
     BaseEstimator,
     ClassNamePrefixFeaturesOutMixin,
     TransformerMixin,
-    _fit_context,
 )
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.utils import check_random_state, gen_batches
-from sklearn.utils._param_validation import Interval, StrOptions
-from sklearn.utils.validation import (
-    _check_sample_weight,
-    check_is_fitted,
-    validate_data,
-)
+from sklearn.utils.validation import check_is_fitted, validate_data
 
-from .._threads import single_blas_thread
+from .._fuzzy_math import TINY, cluster_distances, cluster_memberships, fast_power
 from ..cluster import gustafson_kessel
-from ..cluster._fuzzy_math import _distances_ln, _memberships_ln, fast_power
 from ..cluster._gk import GK_PARAMETER_CONSTRAINTS
-
-_TINY = np.finfo(np.float64).tiny
+from ..utils import (
+    Interval,
+    StrOptions,
+    _check_sample_weight,
+    _fit_context,
+    single_blas_thread,
+)
 
 # Working memory of one chunk of the point-wise computations (distances to every
 # cluster and their whitened coordinates): a few MiB keeps the arrays in cache and
@@ -87,8 +85,8 @@ def _loss_from_distances(distances, fuzzifier):
         Non-negative losses, at most the smallest distance.
     """
     smallest = distances.min(axis=0)
-    np.maximum(distances, _TINY, out=distances)
-    ratio = np.divide(np.maximum(smallest, _TINY), distances, out=distances)
+    np.maximum(distances, TINY, out=distances)
+    ratio = np.divide(np.maximum(smallest, TINY), distances, out=distances)
     exponent = 1.0 / (fuzzifier - 1.0)
     if exponent != 1.0:
         ratio = fast_power(ratio, exponent)
@@ -130,7 +128,7 @@ def distance_losses(X, centers, norm_matrices, fuzzifier=2.0):
     loss = np.empty(X.shape[0])
     with single_blas_thread():
         for rows in _batches(X.shape[0], n_clusters, n_features):
-            distances = _distances_ln(X[rows], centers, norm_matrices)
+            distances = cluster_distances(X[rows], centers, norm_matrices)
             loss[rows] = _loss_from_distances(distances, fuzzifier)
     return loss
 
@@ -497,10 +495,10 @@ class EnvironmentClassifier(
         memberships = np.empty((X.shape[0], self.n_clusters))
         with single_blas_thread():
             for rows in _batches(X.shape[0], self.n_clusters, X.shape[1]):
-                distances = _distances_ln(
+                distances = cluster_distances(
                     X[rows], self.cluster_centers_, self.norm_matrices_
                 )
-                memberships[rows] = _memberships_ln(distances, self.fuzzifier).T
+                memberships[rows] = cluster_memberships(distances, self.fuzzifier).T
         return memberships
 
     def __sklearn_tags__(self):

@@ -33,18 +33,12 @@ from numbers import Integral, Real
 
 import numpy as np
 from scipy.spatial import cKDTree
-from sklearn.base import (
-    BaseEstimator,
-    MetaEstimatorMixin,
-    RegressorMixin,
-    _fit_context,
-    clone,
-)
+from sklearn.base import BaseEstimator, MetaEstimatorMixin, RegressorMixin, clone
 from sklearn.exceptions import ConvergenceWarning
-from sklearn.utils._param_validation import HasMethods, Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from ..fuzzy import Type2FuzzyRegressor, refit_consequents
+from ..utils import HasMethods, Interval, StrOptions, _fit_context, check_groups
 from ._certification import check_path, classifier_form, core_surface
 from ._classifier import EnvironmentClassifier
 from ._planes import _DEGENERATE, _memberships, colliding_runs, collision_plane
@@ -548,13 +542,7 @@ class FMPEC(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
                 "FMPEC regulates positions: y must have 2 or 3 columns, got shape "
                 f"{y.shape}."
             )
-        if groups is not None:
-            groups = np.asarray(groups)
-            if groups.shape != (X.shape[0],):
-                raise ValueError(
-                    f"groups must have shape ({X.shape[0]},), got {groups.shape}."
-                )
-        return X, y, groups
+        return X, y, check_groups(groups, X.shape[0])
 
     def _fitted_estimator(self, X, y, groups):
         """A clone of the T2FMP fitted to the data (``consequent`` set on it)."""

@@ -49,7 +49,7 @@ import scipy.linalg
 import scipy.optimize
 from scipy.spatial import cKDTree
 
-from ..cluster._gk import standardization
+from .._fuzzy_math import standardization
 from ..fuzzy._model import ModelStack
 
 #: Reference inputs of the objective: at least this many along the trajectory.

@@ -30,7 +30,8 @@ from typing import NamedTuple
 import numpy as np
 import scipy.linalg
 
-from ..cluster._gk import check_representable, gustafson_kessel, standardization
+from .._fuzzy_math import check_representable, standardization
+from ..cluster._gk import gustafson_kessel
 from ._constraints import _opposite_pairs, reduce_rows, solve_constrained_lsq
 from ._model import (
     Type2FuzzyModel,
@@ -79,7 +80,7 @@ def data_units(X, Y):
     ------
     ValueError
         If the spread of a column of ``X`` or ``Y`` has no normal float64 square
-        (:func:`~t2fmp_sklearn.cluster._gk.check_representable`).
+        (:func:`~t2fmp_sklearn._fuzzy_math.check_representable`).
     """
     x_mean, x_scale = standardization(X)
     y_mean, y_scale = standardization(Y)

@@ -25,8 +25,8 @@ import numpy as np
 import scipy.linalg
 from sklearn.utils import gen_batches
 
-from .._threads import single_blas_thread
-from ..cluster._fuzzy_math import block_memberships, norm_factors
+from .._fuzzy_math import block_memberships, norm_factors
+from ..utils import single_blas_thread
 from ._derivatives import output_derivatives, weight_derivatives
 from ._intervals import INTERVALS, LOWER_FLOOR, undamped_bounds
 

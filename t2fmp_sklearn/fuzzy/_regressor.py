@@ -23,19 +23,23 @@ import warnings
 from numbers import Integral, Real
 
 import numpy as np
-from sklearn.base import BaseEstimator, RegressorMixin, _fit_context
+from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.utils import check_random_state
-from sklearn.utils._param_validation import Interval, StrOptions
-from sklearn.utils.validation import (
-    _check_sample_weight,
-    check_is_fitted,
-    validate_data,
-)
+from sklearn.utils.validation import check_is_fitted, validate_data
 
-from .._threads import single_blas_thread
-from ..cluster._fuzzy_math import fuzzy_memberships, squared_norm_distances
+from .._fuzzy_math import fuzzy_memberships, squared_norm_distances
 from ..cluster._gk import GK_PARAMETER_CONSTRAINTS
+from ..utils import (
+    Interval,
+    StrOptions,
+    _check_sample_weight,
+    _fit_context,
+    check_groups,
+    check_order,
+    check_positive_weights,
+    single_blas_thread,
+)
 from ._identification import (
     aligned_positions,
     canonical_order,
@@ -58,13 +62,6 @@ PAPER_PARAMETERS = {
     "softening": 0.0,
     "consequent": "local",
 }
-
-
-def check_order(order):
-    """Validate a derivative order: 0, 1 or 2."""
-    if isinstance(order, bool) or order not in (0, 1, 2):
-        raise ValueError(f"order must be 0, 1 or 2, got {order!r}.")
-    return int(order)
 
 
 def _numeric_targets(y):
@@ -434,11 +431,11 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
             sample_weight = _check_sample_weight(
                 sample_weight, X, ensure_non_negative=True
             )
-            self._check_positive_weights(sample_weight)
+            check_positive_weights(sample_weight, self.n_clusters)
         Y = y.reshape(n_samples, -1)
         self.n_outputs_ = Y.shape[1]
         self._single_output = y.ndim == 1
-        groups = self._check_groups(X, groups)
+        groups = check_groups(groups, n_samples)
         # The fit depends on the data, not on the order of its rows (the seeding of
         # the clustering draws rows, and Eq. (8) aligns the rows of each group).
         order = canonical_order(X, Y, groups, sample_weight)
@@ -497,37 +494,6 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
                 n_iter.append(gk.n_iter)
                 converged.append(gk.converged)
         return models, n_iter, converged, units
-
-    def _check_positive_weights(self, sample_weight):
-        n_positive = int(np.count_nonzero(sample_weight > 0))
-        if n_positive < self.n_clusters:
-            raise ValueError(
-                f"sample_weight has {n_positive} positive weight(s); the clustering "
-                f"needs at least n_clusters={self.n_clusters}."
-            )
-
-    @staticmethod
-    def _check_groups(X, groups):
-        """``groups`` as an array of shape (n_samples,), or None."""
-        if groups is None:
-            return None
-        groups = np.asarray(groups)
-        if groups.shape != (X.shape[0],):
-            raise ValueError(
-                f"groups must have shape ({X.shape[0]},) like X, got {groups.shape}."
-            )
-        if groups.dtype.kind == "f" and not np.all(np.isfinite(groups)):
-            raise ValueError("groups must not contain NaN or infinity.")
-        if groups.dtype.kind == "O" and any(g is None for g in groups.tolist()):
-            raise ValueError("groups must not contain None.")
-        try:
-            np.unique(groups)
-        except TypeError as exc:
-            raise TypeError(
-                "groups must hold labels of one kind (all numbers or all strings), "
-                f"which can be sorted ({exc})."
-            ) from exc
-        return groups
 
     def _constraints_by_output(self):
         """The constraints grouped by the output they name."""

@@ -21,8 +21,9 @@ from numbers import Integral, Real
 
 import numpy as np
 from sklearn.utils import Bunch
-from sklearn.utils._param_validation import Interval, validate_params
 from sklearn.utils.validation import check_array
+
+from ..utils import Interval, validate_params
 
 
 def _check_sampled(trajectory, inputs):

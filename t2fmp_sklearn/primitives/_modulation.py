@@ -34,19 +34,13 @@ References
 from numbers import Real
 
 import numpy as np
-from sklearn.base import (
-    BaseEstimator,
-    MetaEstimatorMixin,
-    RegressorMixin,
-    _fit_context,
-    clone,
-)
-from sklearn.utils._param_validation import HasMethods, Interval, StrOptions
+from sklearn.base import BaseEstimator, MetaEstimatorMixin, RegressorMixin, clone
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from ..fuzzy._model import ModelStack, Type2FuzzyModel
 from ..fuzzy._regressor import Type2FuzzyRegressor, check_order
 from ..metrics import modulation_error
+from ..utils import HasMethods, Interval, StrOptions, _fit_context
 from ._reference import modulation_reference
 from ._rule_base import AUTO_THRESHOLD_FRACTION, VIA_COEF, centre_spacing
 from ._via_coefficients import DEFAULT_SMOOTHING, modulate_models

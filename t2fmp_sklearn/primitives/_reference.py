@@ -25,7 +25,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..cluster._gk import standardization
+from .._fuzzy_math import standardization
 from ..fuzzy._model import ModelStack, curvature_design
 from ._rule_base import centre_spacing
 from ._via_points import reference_inputs, same_input_tolerance

@@ -34,15 +34,14 @@ import warnings
 from numbers import Real
 
 import numpy as np
-from sklearn.base import RegressorMixin, _fit_context, clone
+from sklearn.base import RegressorMixin, clone
 from sklearn.frozen import FrozenEstimator
 from sklearn.utils import Bunch
-from sklearn.utils._param_validation import Interval, StrOptions
-from sklearn.utils.metaestimators import _BaseComposition
 from sklearn.utils.validation import check_is_fitted, has_fit_parameter, validate_data
 
 from ..fuzzy._model import ModelStack
 from ..fuzzy._regressor import Type2FuzzyRegressor, check_order
+from ..utils import Interval, StrOptions, _BaseComposition, _fit_context
 from ._modulation import TrajectoryModulator
 from ._superposition_math import (
     distance_products,

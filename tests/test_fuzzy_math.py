@@ -3,16 +3,16 @@
 import numpy as np
 import pytest
 
+from t2fmp_sklearn._fuzzy_math import (
+    moments_to_covariances,
+    quadratic_features,
+)
 from t2fmp_sklearn.cluster import (
     fuzzy_covariances,
     fuzzy_memberships,
     norm_inducing_matrices,
     regularize_covariances,
     squared_norm_distances,
-)
-from t2fmp_sklearn.cluster._fuzzy_math import (
-    moments_to_covariances,
-    quadratic_features,
 )
 
 

@@ -1,9 +1,12 @@
-"""Fuzzy-clustering mathematics shared by every estimator of the package.
+"""Fuzzy-clustering mathematics shared by the clustering, the models and the classifier.
 
-The Gustafson-Kessel (G-K) clustering of Eqs. (4)-(7) of [1], the reproduction of the
-type-2 fuzzy model (Eq. (15)) and the environment classifier (Eqs. (26)-(29)) rest on
-the same operations, implemented here once and vectorised over samples and clusters:
+The Gustafson-Kessel (G-K) clustering of Eqs. (4)-(7) of [1]
+(:mod:`t2fmp_sklearn.cluster`), the reproduction of the type-2 fuzzy model
+(Eq. (15), :mod:`t2fmp_sklearn.fuzzy`) and the environment classifier
+(Eqs. (26)-(29), :mod:`t2fmp_sklearn.environment`) rest on the same operations,
+implemented here once, vectorised over samples and clusters, with NumPy alone:
 
+- the standardisation of the data and the check that its units are representable;
 - squared norm-induced distances ``D[k, l] = (x_k - c_l)ᵀ A_l (x_k - c_l)``;
 - fuzzy memberships from distances, Eq. (5);
 - fuzzy covariance matrices, Eq. (7), and their regularisation [2];
@@ -11,13 +14,16 @@ the same operations, implemented here once and vectorised over samples and clust
 
 Notation: ``n`` samples of dimension ``d``, ``L`` clusters, fuzzifier ``m > 1``.
 
+Layout. Points enter as ``(n_samples, n_features)``. The public functions return the
+usual ``(n_samples, n_clusters)`` layout; every other function works cluster-major,
+samples last (``(n_clusters, n_samples)``, or ``(..., n_clusters, n_samples)`` for
+several sets of clusters, as :class:`~t2fmp_sklearn.fuzzy.ModelStack` packs its
+rules), so that reductions over clusters run along contiguous memory.
+
 Implementation note: a squared distance is a quadratic polynomial of the point, so the
 distances of all samples to all clusters are one matrix product between the samples'
 quadratic features ``φ(x) = [x_i x_j (i <= j), x_i, 1]`` and per-cluster coefficients;
 likewise the weighted moments that give every centre and covariance are one product.
-The private helpers work in a cluster-major layout ``(n_clusters, n_samples)`` so that
-reductions over clusters run along contiguous memory; the public functions take and
-return the usual ``(n_samples, n_clusters)`` layout.
 
 References
 ----------
@@ -31,10 +37,67 @@ from functools import lru_cache
 
 import numpy as np
 
-_TINY = np.finfo(np.float64).tiny
+#: The smallest positive normal float64 (a floor of ratios and totals).
+TINY = np.finfo(np.float64).tiny
 
 #: The largest squared distance represented (the largest float64).
 DISTANCE_LIMIT = np.finfo(np.float64).max
+
+
+def standardization(X, sample_weight=None):
+    """Weighted mean and scale per feature; constant features get scale one.
+
+    Computed on the data divided by each column's largest magnitude, so that the
+    squares of neither tiny (1e-150) nor huge (1e150) values leave float64. A
+    feature whose spread is below round-off of its magnitude (``1e-12 |mean|``) is
+    constant and left unscaled.
+
+    Parameters
+    ----------
+    X : ndarray of shape (n_samples, n_features)
+    sample_weight : ndarray of shape (n_samples,), default=None
+
+    Returns
+    -------
+    mean : ndarray of shape (n_features,)
+    scale : ndarray of shape (n_features,)
+        Positive standard deviations.
+    """
+    peak = np.max(np.abs(X), axis=0)
+    peak = np.where(peak > 0.0, peak, 1.0)
+    unit = X / peak
+    mean = np.average(unit, axis=0, weights=sample_weight)
+    spread = np.sqrt(np.average((unit - mean) ** 2, axis=0, weights=sample_weight))
+    constant = spread <= 1e-12 * np.abs(mean)
+    return mean * peak, np.where(constant, 1.0, spread * peak)
+
+
+def check_representable(scale, what):
+    """Raise a ValueError if a feature's spread has no normal float64 square.
+
+    The squared spread is the unit of the covariances of Eq. (7) and of the
+    squared distances of Eqs. (4), (15) and (28) in the units of the data; the
+    model cannot be stated in those units when it over- or underflows.
+
+    Parameters
+    ----------
+    scale : ndarray of shape (n_features,)
+        Spreads from :func:`standardization`.
+    what : str
+        The data named in the message ("X", "y").
+    """
+    info = np.finfo(np.float64)
+    with np.errstate(over="ignore", under="ignore"):
+        square = scale * scale
+    bad = np.flatnonzero(~((square >= info.tiny) & (square <= info.max)))
+    if bad.size:
+        raise ValueError(
+            f"{what} column(s) {bad.tolist()} have a spread (standard deviation) of "
+            f"{[float(f'{v:.3g}') for v in scale[bad]]}, whose square (the unit of "
+            "the covariances and squared distances of Eqs. (4)-(7)) is not "
+            "representable in float64 (spreads from about 1.5e-154 to 1.3e154 "
+            f"are); express {what} in other units."
+        )
 
 
 @lru_cache(maxsize=16)
@@ -153,7 +216,7 @@ def moments_to_covariances(moments, n_features):
     """
     rows, cols, _ = _triu_layout(n_features)
     n_products = rows.size
-    totals = np.maximum(moments[:, -1], _TINY)
+    totals = np.maximum(moments[:, -1], TINY)
     centers = moments[:, n_products : n_products + n_features] / totals[:, None]
     second = np.empty((moments.shape[0], n_features, n_features))
     second[:, rows, cols] = moments[:, :n_products] / totals[:, None]
@@ -192,10 +255,10 @@ def squared_norm_distances(X, centers, norm_matrices):
     array([[0., 0.],
            [5., 8.]])
     """
-    return _distances_ln(X, centers, norm_matrices).T
+    return cluster_distances(X, centers, norm_matrices).T
 
 
-def _distances_ln(X, centers, norm_matrices):
+def cluster_distances(X, centers, norm_matrices):
     """:func:`squared_norm_distances` in the cluster-major layout (n_clusters, n).
 
     Points and centres are first taken relative to the centres' mean: far from the
@@ -205,10 +268,9 @@ def _distances_ln(X, centers, norm_matrices):
     infinity, so that ratios of them stay defined.
     """
     origin = centers.mean(axis=0)
-    XT = X.T - origin[:, None]
     with np.errstate(over="ignore"):
         distances = whitened_distances(
-            XT, centers - origin, norm_factors(norm_matrices)
+            X - origin, centers - origin, norm_factors(norm_matrices)
         )
     return np.minimum(distances, DISTANCE_LIMIT, out=distances)
 
@@ -232,7 +294,7 @@ def norm_factors(norm_matrices):
         return eigenvectors * np.sqrt(np.maximum(eigenvalues, 0.0))[:, None, :]
 
 
-def whitened_distances(XT, centers, factors):
+def whitened_distances(X, centers, factors):
     """``‖W_lᵀ (x - c_l)‖²`` for all samples and clusters, cluster-major.
 
     Each whitened coordinate is formed separately, so that a strongly anisotropic
@@ -241,8 +303,8 @@ def whitened_distances(XT, centers, factors):
 
     Parameters
     ----------
-    XT : ndarray of shape (n_features, n_samples)
-        Points, feature-major (contiguous rows).
+    X : ndarray of shape (n_samples, n_features)
+        Points.
     centers : ndarray of shape (n_clusters, n_features)
         Cluster centres.
     factors : ndarray of shape (n_clusters, n_features, n_features)
@@ -255,7 +317,7 @@ def whitened_distances(XT, centers, factors):
     n_clusters, n_features = centers.shape
     projection = factors.transpose(0, 2, 1).reshape(n_clusters * n_features, n_features)
     offsets = np.einsum("lij,lj->li", factors.transpose(0, 2, 1), centers).reshape(-1)
-    whitened = projection @ XT
+    whitened = projection @ X.T
     whitened -= offsets[:, None]
     whitened *= whitened
     return whitened.reshape(n_clusters, n_features, -1).sum(axis=1)
@@ -290,10 +352,10 @@ def fuzzy_memberships(distances, fuzzifier):
     array([[0.75, 0.25],
            [1.  , 0.  ]])
     """
-    return _memberships_ln(np.ascontiguousarray(distances.T), fuzzifier).T
+    return cluster_memberships(np.ascontiguousarray(distances.T), fuzzifier).T
 
 
-def _memberships_ln(distances, fuzzifier):
+def cluster_memberships(distances, fuzzifier):
     """:func:`fuzzy_memberships` in the cluster-major layout (n_clusters, n)."""
     return block_memberships(distances, 1.0 / (fuzzifier - 1.0))
 
@@ -320,8 +382,8 @@ def block_memberships(distances, exponent):
         The memberships of a sample in each set sum to one.
     """
     smallest = distances.min(axis=-2, keepdims=True)
-    ratio = np.maximum(distances, _TINY)
-    np.divide(np.maximum(smallest, _TINY), ratio, out=ratio)  # in [0, 1]
+    ratio = np.maximum(distances, TINY)
+    np.divide(np.maximum(smallest, TINY), ratio, out=ratio)  # in [0, 1]
     if np.ndim(exponent):
         ratio = np.power(ratio, exponent)
     elif exponent != 1.0:
@@ -365,7 +427,7 @@ def fuzzy_covariances(X, centers, weights):
     array([[[1., 0.],
             [0., 0.]]])
     """
-    totals = np.maximum(weights.sum(axis=0), _TINY)
+    totals = np.maximum(weights.sum(axis=0), TINY)
     diff = X[None, :, :] - centers[:, None, :]
     weighted = diff * np.ascontiguousarray(weights.T)[:, :, None]
     scatter = np.matmul(weighted.transpose(0, 2, 1), diff)
@@ -415,10 +477,10 @@ def regularize_covariances(
     array([[0.01, 1.  ]])
     """
     scale = reference_scale(reference_covariance, max_condition)
-    return _regularize(covariances, scale, blend, max_condition)
+    return regularized_spectrum(covariances, scale, blend, max_condition)
 
 
-def _regularize(covariances, scale, blend, max_condition):
+def regularized_spectrum(covariances, scale, blend, max_condition):
     """:func:`regularize_covariances` with the reference scale already computed."""
     cov = covariances
     if blend > 0.0:
