@@ -35,6 +35,7 @@ from sklearn.base import (
     ClassNamePrefixFeaturesOutMixin,
     ClusterMixin,
     TransformerMixin,
+    clone,
 )
 from sklearn.cluster import kmeans_plusplus
 from sklearn.exceptions import ConvergenceWarning
@@ -407,22 +408,6 @@ def gustafson_kessel(
     )
 
 
-#: Parameter constraints of the G-K clustering, shared by the estimators built on it.
-GK_PARAMETER_CONSTRAINTS = {
-    "n_clusters": [Interval(Integral, 1, None, closed="left")],
-    "fuzzifier": [Interval(Real, 1.0, None, closed="neither")],
-    "max_iter": [Interval(Integral, 1, None, closed="left")],
-    "tol": [Interval(Real, 0.0, None, closed="left")],
-    "init": [StrOptions({"k-means++", "random"}), "array-like"],
-    "n_init": [Interval(Integral, 1, None, closed="left")],
-    "cluster_volume": [Interval(Real, 0.0, None, closed="neither")],
-    "covariance_blend": [Interval(Real, 0.0, 1.0, closed="both")],
-    "max_condition": [Interval(Real, 1.0, None, closed="neither")],
-    "accelerate": ["boolean"],
-    "random_state": ["random_state"],
-}
-
-
 class GKClustering(
     ClassNamePrefixFeaturesOutMixin, TransformerMixin, ClusterMixin, BaseEstimator
 ):
@@ -522,7 +507,19 @@ class GKClustering(
     array([50, 50])
     """
 
-    _parameter_constraints: dict = {**GK_PARAMETER_CONSTRAINTS}
+    _parameter_constraints: dict = {
+        "n_clusters": [Interval(Integral, 1, None, closed="left")],
+        "fuzzifier": [Interval(Real, 1.0, None, closed="neither")],
+        "max_iter": [Interval(Integral, 1, None, closed="left")],
+        "tol": [Interval(Real, 0.0, None, closed="left")],
+        "init": [StrOptions({"k-means++", "random"}), "array-like"],
+        "n_init": [Interval(Integral, 1, None, closed="left")],
+        "cluster_volume": [Interval(Real, 0.0, None, closed="neither")],
+        "covariance_blend": [Interval(Real, 0.0, 1.0, closed="both")],
+        "max_condition": [Interval(Real, 1.0, None, closed="neither")],
+        "accelerate": ["boolean"],
+        "random_state": ["random_state"],
+    }
 
     def __init__(
         self,
@@ -579,36 +576,8 @@ class GKClustering(
                 sample_weight, X, ensure_non_negative=True
             )
             check_positive_weights(sample_weight, self.n_clusters)
-        init = self.init
-        if not isinstance(init, str):
-            init = np.asarray(init, dtype=np.float64)
-            if init.shape != (self.n_clusters, X.shape[1]):
-                raise ValueError(
-                    f"init centres must have shape ({self.n_clusters}, {X.shape[1]}), "
-                    f"got {init.shape}."
-                )
-        result = gustafson_kessel(
-            X,
-            self.n_clusters,
-            fuzzifier=self.fuzzifier,
-            max_iter=self.max_iter,
-            tol=self.tol,
-            init=init,
-            n_init=self.n_init,
-            cluster_volume=self.cluster_volume,
-            covariance_blend=self.covariance_blend,
-            max_condition=self.max_condition,
-            accelerate=self.accelerate,
-            sample_weight=sample_weight,
-            random_state=self.random_state,
-        )
-        if not result.converged:
-            warnings.warn(
-                f"GKClustering did not converge in max_iter={self.max_iter} "
-                f"iterations (tol={self.tol}); increase max_iter or tol.",
-                ConvergenceWarning,
-                stacklevel=2,
-            )
+        self._check_init(X.shape[1])
+        result = self._cluster(X, sample_weight, self.random_state)
         self.cluster_centers_ = result.centers
         self.covariances_ = result.covariances
         self.norm_matrices_ = result.norm_matrices
@@ -619,6 +588,87 @@ class GKClustering(
         self.converged_ = result.converged
         self._n_features_out = self.n_clusters
         return self
+
+    def _configured(self, n_clusters):
+        """A validated copy of this configuration with ``n_clusters`` clusters.
+
+        For the estimators that take a GKClustering as their ``clusterer``
+        parameter: the number of clusters is theirs (their main parameter), the
+        rest of the configuration is validated here once, and the copy runs on
+        their data with :meth:`_cluster`. The parameter itself is not changed.
+
+        Parameters
+        ----------
+        n_clusters : int
+
+        Returns
+        -------
+        clusterer : GKClustering
+            Unfitted.
+        """
+        clusterer = clone(self).set_params(n_clusters=n_clusters)
+        clusterer._validate_params()
+        return clusterer
+
+    def _check_init(self, n_features):
+        """Raise a ValueError if given initial centres do not fit the data."""
+        if isinstance(self.init, str):
+            return
+        shape = np.shape(self.init)
+        if shape != (self.n_clusters, n_features):
+            raise ValueError(
+                f"init centres must have shape ({self.n_clusters}, {n_features}), "
+                f"got {shape}."
+            )
+
+    def _cluster(self, X, sample_weight=None, random_state=None, *, subject=None):
+        """The G-K partition of validated data with this configuration.
+
+        Runs :func:`gustafson_kessel` with every parameter of this estimator
+        (``random_state`` given, not the parameter's) without validating them or
+        the data, and gives the ``ConvergenceWarning`` of a run that stopped at
+        ``max_iter``. This estimator is not changed.
+
+        Parameters
+        ----------
+        X : ndarray of shape (n_samples, n_features)
+            Finite data, ``n_samples >= n_clusters``.
+        sample_weight : ndarray of shape (n_samples,), default=None
+            Non-negative weights, at least ``n_clusters`` of them positive.
+        random_state : int, RandomState instance or None, default=None
+            Seeds the initialisation.
+        subject : str, default=None
+            What the clustering is for, named in the warning (``"output 1 of
+            Type2FuzzyRegressor"``); None for this estimator's own fit.
+
+        Returns
+        -------
+        result : GKResult
+        """
+        result = gustafson_kessel(
+            X,
+            self.n_clusters,
+            fuzzifier=self.fuzzifier,
+            max_iter=self.max_iter,
+            tol=self.tol,
+            init=self.init,
+            n_init=self.n_init,
+            cluster_volume=self.cluster_volume,
+            covariance_blend=self.covariance_blend,
+            max_condition=self.max_condition,
+            accelerate=self.accelerate,
+            sample_weight=sample_weight,
+            random_state=random_state,
+        )
+        if not result.converged:
+            what = "GKClustering" if subject is None else f"The clustering of {subject}"
+            warnings.warn(
+                f"{what} did not converge in max_iter={self.max_iter} iterations "
+                f"(tol={self.tol}); increase max_iter or tol.",
+                ConvergenceWarning,
+                stacklevel=3,
+            )
+        return result
 
     def _memberships(self, X):
         """Memberships (n_clusters, n_samples) and distances of validated ``X``."""

@@ -100,7 +100,7 @@ def classifier_form(environment):
     TypeError
         If the environment lacks the fitted attributes of the fuzzy classifier.
     """
-    names = ("cluster_centers_", "norm_matrices_", "threshold_", "fuzzifier")
+    names = ("cluster_centers_", "norm_matrices_", "threshold_", "fuzzifier_")
     missing = [name for name in names if not hasattr(environment, name)]
     if missing:
         raise TypeError(
@@ -116,7 +116,7 @@ def classifier_form(environment):
         norm_matrices=norm_matrices,
         norm_bounds=np.sqrt(np.maximum(eigenvalues[:, -1], 0.0)),
         threshold=float(environment.threshold_),
-        fuzzifier=float(environment.fuzzifier),
+        fuzzifier=float(environment.fuzzifier_),
     )
 
 

@@ -26,7 +26,6 @@ References
    Gustafson-Kessel clustering", FUZZ-IEEE 2002.
 """
 
-import warnings
 from numbers import Integral, Real
 
 import numpy as np
@@ -35,13 +34,11 @@ from sklearn.base import (
     ClassNamePrefixFeaturesOutMixin,
     TransformerMixin,
 )
-from sklearn.exceptions import ConvergenceWarning
 from sklearn.utils import check_random_state, gen_batches
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from .._fuzzy_math import TINY, cluster_distances, cluster_memberships, fast_power
-from ..cluster import gustafson_kessel
-from ..cluster._gk import GK_PARAMETER_CONSTRAINTS
+from ..cluster import GKClustering
 from ..utils import (
     Interval,
     StrOptions,
@@ -146,6 +143,23 @@ def _loss_floor(X, n_features, cluster_volume):
     return (1e-12 * scale) ** 2 * cluster_volume ** (1.0 / n_features)
 
 
+def _default_clusterer():
+    """The clustering of ``clusterer=None``: ``GKClustering(tol=1e-3,
+    max_condition=100)``.
+
+    ``tol``: the decisions of the classifier are the same as with
+    :class:`~t2fmp_sklearn.GKClustering`'s ``1e-4``, in about half the iterations.
+    ``max_condition``: a cluster is at least ``1 / sqrt(100)`` (a tenth) as thick
+    as it is long, so that a flat surface (a wall, a table top, the faces of a
+    box) gets a collision slab of thickness proportional to the cluster size;
+    with plain G-K's limit (``1e15``) its collision area would be the plane
+    itself. Curved surfaces and 2-D regions, whose clusters are rounder, are
+    unaffected. ``covariance_blend`` stays 0: it would round every cluster
+    towards a sphere of the whole cloud's size.
+    """
+    return GKClustering(tol=1e-3, max_condition=100.0)
+
+
 class EnvironmentClassifier(
     ClassNamePrefixFeaturesOutMixin, TransformerMixin, BaseEstimator
 ):
@@ -176,40 +190,17 @@ class EnvironmentClassifier(
     n_clusters : int, default=20
         Number of fuzzy clusters ``N_E`` (20 in [1]). More clusters follow the shape
         more closely (thinner collision area around fine detail) at a linear cost.
-    fuzzifier : float, default=2.0
-        The fuzzifier ``m > 1`` of Eqs. (5) and (28).
+    clusterer : GKClustering or None, default=None
+        The Gustafson-Kessel clustering of the cloud (Eq. (26)); its
+        ``fuzzifier`` is the ``m > 1`` of Eqs. (5) and (28), and its
+        ``cluster_volume`` scales ``J`` and ``η²`` alike, so that ``Γ`` does not
+        depend on it. Its ``n_clusters`` and ``random_state`` are replaced by this
+        estimator's. None: ``GKClustering(tol=1e-3, max_condition=100)`` (see
+        Notes); a clusterer given here is cloned, never changed, and its
+        parameters are searched as ``clusterer__max_condition``, ...
     gain : float, default=2.0
         The gain ``λ > 0`` of Eq. (29) (2 in [1]). The collision area grows with it:
         the boundary is the level set ``J = λ η²``.
-    max_iter : int, default=300
-        Iteration limit of the clustering; reaching it raises a
-        ``ConvergenceWarning``.
-    tol : float, default=1e-3
-        The clustering stops when no membership changes by more than ``tol``
-        between two iterations (looser than for :class:`~t2fmp_sklearn.GKClustering`:
-        the decisions are the same as with ``1e-4``, in about half the iterations).
-    init : {"k-means++", "random"} or array-like of shape (n_clusters, n_features), \
-            default="k-means++"
-        Initialisation of the clustering: scikit-learn's k-means++ seeding, random
-        memberships, or given initial centres.
-    n_init : int, default=1
-        Number of clusterings from different seeds; the one of lowest objective is
-        kept.
-    cluster_volume : float, default=1.0
-        The cluster volume ``ρ = det A_i`` of Eq. (6). It scales ``J`` and ``η²``
-        alike, so ``Γ`` does not depend on it.
-    covariance_blend : float, default=0.0
-        Weight ``γ`` in [0, 1] of the scaled identity blended into each cluster
-        covariance [2]. It rounds every cluster towards a sphere of the whole
-        cloud's size, so it is left at 0: ``max_condition`` bounds flatness in
-        proportion to each cluster instead.
-    max_condition : float, default=100.0
-        Condition-number limit ``β`` of each cluster covariance [2]: a cluster is
-        at least ``1 / sqrt(β)`` (a tenth) as thick as it is long. A flat surface
-        (a wall, a table top, the faces of a box) then gets a collision slab of
-        thickness proportional to the cluster size; with the limit of plain G-K
-        clustering (``1e15``), its collision area would be the plane itself.
-        Curved surfaces and 2-D regions, whose clusters are rounder, are unaffected.
     max_samples : "auto", int or None, default="auto"
         The clustering uses at most this many points, drawn uniformly without
         replacement (with ``random_state``); ``η²`` and every prediction still use
@@ -220,7 +211,8 @@ class EnvironmentClassifier(
         clustering of the whole cloud, fitted 6 to 20 times faster. ``None``
         clusters the whole cloud.
     random_state : int, RandomState instance or None, default=None
-        Seeds the subsampling and the initialisation of the clustering.
+        Seeds the subsampling and the initialisation of the clustering (one
+        random stream, drawn first by the subsampling).
 
     Attributes
     ----------
@@ -240,7 +232,9 @@ class EnvironmentClassifier(
     n_iter_ : int
         Iterations of the clustering.
     converged_ : bool
-        Whether the clustering met ``tol`` before ``max_iter``.
+        Whether the clustering met its ``tol`` before its ``max_iter``.
+    fuzzifier_ : float
+        ``m`` of Eqs. (5) and (28): the clusterer's fuzzifier.
     n_features_in_ : int
         Number of features (dimensions) seen during fit.
     feature_names_in_ : ndarray of shape (n_features_in_,)
@@ -250,6 +244,15 @@ class EnvironmentClassifier(
     --------
     t2fmp_sklearn.GKClustering : The clustering behind the classifier.
     sklearn.mixture.GaussianMixture : A Gaussian-mixture occupancy model.
+
+    Notes
+    -----
+    The default clusterer (:func:`_default_clusterer`) departs from
+    :class:`~t2fmp_sklearn.GKClustering`'s defaults in two settings: a looser
+    ``tol`` (the decisions are those of ``1e-4`` in about half the iterations),
+    and a condition-number limit ``max_condition=100`` (``β`` of [2]) that keeps
+    every cluster at least a tenth as thick as it is long, so that a flat surface
+    gets a collision slab, not a collision plane.
 
     References
     ----------
@@ -272,41 +275,29 @@ class EnvironmentClassifier(
     """
 
     _parameter_constraints: dict = {
-        **{k: v for k, v in GK_PARAMETER_CONSTRAINTS.items() if k != "accelerate"},
+        "n_clusters": [Interval(Integral, 1, None, closed="left")],
+        "clusterer": [GKClustering, None],
         "gain": [Interval(Real, 0.0, None, closed="neither")],
         "max_samples": [
             StrOptions({"auto"}),
             Interval(Integral, 1, None, closed="left"),
             None,
         ],
+        "random_state": ["random_state"],
     }
 
     def __init__(
         self,
         n_clusters=20,
         *,
-        fuzzifier=2.0,
+        clusterer=None,
         gain=2.0,
-        max_iter=300,
-        tol=1e-3,
-        init="k-means++",
-        n_init=1,
-        cluster_volume=1.0,
-        covariance_blend=0.0,
-        max_condition=100.0,
         max_samples="auto",
         random_state=None,
     ):
         self.n_clusters = n_clusters
-        self.fuzzifier = fuzzifier
+        self.clusterer = clusterer
         self.gain = gain
-        self.max_iter = max_iter
-        self.tol = tol
-        self.init = init
-        self.n_init = n_init
-        self.cluster_volume = cluster_volume
-        self.covariance_blend = covariance_blend
-        self.max_condition = max_condition
         self.max_samples = max_samples
         self.random_state = random_state
 
@@ -359,51 +350,27 @@ class EnvironmentClassifier(
             sample_weight = _check_sample_weight(
                 sample_weight, X, ensure_non_negative=True
             )
-        init = self.init
-        if not isinstance(init, str):
-            init = np.asarray(init, dtype=np.float64)
-            if init.shape != (self.n_clusters, X.shape[1]):
-                raise ValueError(
-                    f"init centres must have shape ({self.n_clusters}, {X.shape[1]}), "
-                    f"got {init.shape}."
-                )
+        base = _default_clusterer() if self.clusterer is None else self.clusterer
+        clusterer = base._configured(self.n_clusters)
+        clusterer._check_init(X.shape[1])
         random_state = check_random_state(self.random_state)
         X_fit, weight_fit = self._subsample(X, sample_weight, random_state)
-        with single_blas_thread():
-            result = gustafson_kessel(
-                X_fit,
-                self.n_clusters,
-                fuzzifier=self.fuzzifier,
-                max_iter=self.max_iter,
-                tol=self.tol,
-                init=init,
-                n_init=self.n_init,
-                cluster_volume=self.cluster_volume,
-                covariance_blend=self.covariance_blend,
-                max_condition=self.max_condition,
-                sample_weight=weight_fit,
-                random_state=random_state,
-            )
-        if not result.converged:
-            warnings.warn(
-                f"EnvironmentClassifier's clustering did not converge in "
-                f"max_iter={self.max_iter} iterations (tol={self.tol}); increase "
-                "max_iter or tol.",
-                ConvergenceWarning,
-                stacklevel=2,
-            )
+        result = clusterer._cluster(
+            X_fit, weight_fit, random_state, subject="EnvironmentClassifier"
+        )
         self.cluster_centers_ = result.centers
         self.covariances_ = result.covariances
         self.norm_matrices_ = result.norm_matrices
         self.n_iter_ = result.n_iter
         self.converged_ = result.converged
         self.max_samples_ = X_fit.shape[0]
+        self.fuzzifier_ = float(clusterer.fuzzifier)
         # Eq. (27) over the whole cloud, not only the clustered subsample.
         losses = distance_losses(
-            X, result.centers, result.norm_matrices, self.fuzzifier
+            X, result.centers, result.norm_matrices, self.fuzzifier_
         )
         eta2 = float(np.average(losses, weights=sample_weight))
-        floor = _loss_floor(X, X.shape[1], self.cluster_volume)
+        floor = _loss_floor(X, X.shape[1], clusterer.cluster_volume)
         self.eta2_ = max(eta2, floor)
         self.threshold_ = self.gain * self.eta2_
         self._n_features_out = self.n_clusters
@@ -428,7 +395,7 @@ class EnvironmentClassifier(
         """
         X = self._validate_positions(X)
         return distance_losses(
-            X, self.cluster_centers_, self.norm_matrices_, self.fuzzifier
+            X, self.cluster_centers_, self.norm_matrices_, self.fuzzifier_
         )
 
     def score_samples(self, X):
@@ -498,7 +465,7 @@ class EnvironmentClassifier(
                 distances = cluster_distances(
                     X[rows], self.cluster_centers_, self.norm_matrices_
                 )
-                memberships[rows] = cluster_memberships(distances, self.fuzzifier).T
+                memberships[rows] = cluster_memberships(distances, self.fuzzifier_).T
         return memberships
 
     def __sklearn_tags__(self):

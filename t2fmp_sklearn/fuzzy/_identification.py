@@ -31,7 +31,6 @@ import numpy as np
 import scipy.linalg
 
 from .._fuzzy_math import check_representable, standardization
-from ..cluster._gk import gustafson_kessel
 from ._constraints import _opposite_pairs, reduce_rows, solve_constrained_lsq
 from ._model import (
     Type2FuzzyModel,
@@ -387,7 +386,51 @@ def constraint_rows(constraints, n_rules, input_range, units):
     return per_rule
 
 
-def fit_output(Z, target, alignment, sample_weight, per_rule, params, seed):
+class IdentificationOptions(NamedTuple):
+    """The choices of the identification of one output model, Eqs. (8)-(14).
+
+    The parameters of :class:`~t2fmp_sklearn.Type2FuzzyRegressor` of the same
+    names (documented there).
+
+    Attributes
+    ----------
+    membership_spread : "auto" or float
+        ``Δμ``: Eq. (8), or one value for every rule.
+    output_spread : bool
+        Whether the data of Eq. (11) are spread by ``Δξ`` of Eq. (10).
+    antecedent : {"marginal", "paper"}
+        The input norm ``Â_l`` of Eq. (15).
+    interval : {"proportional", "smooth-clip", "clip"}
+        The interval memberships of Eqs. (9) and (16).
+    softening : float
+        ``κ`` of the softened distances of Eq. (15).
+    consequent : {"global", "local"}
+        The estimation of the coefficients.
+    solver_options : dict or None
+        Keyword arguments of ``cvxpy.Problem.solve`` (Eqs. (13)-(14)).
+    """
+
+    membership_spread: str | float
+    output_spread: bool
+    antecedent: str
+    interval: str
+    softening: float
+    consequent: str
+    solver_options: dict | None
+
+
+def fit_output(
+    Z,
+    target,
+    clusterer,
+    seed,
+    *,
+    alignment,
+    sample_weight,
+    per_rule,
+    options,
+    output,
+):
     """Identify the type-2 fuzzy model of one output on standardised data.
 
     Parameters
@@ -396,15 +439,20 @@ def fit_output(Z, target, alignment, sample_weight, per_rule, params, seed):
         Standardised inputs.
     target : ndarray of shape (n_samples,)
         Standardised output.
+    clusterer : GKClustering
+        The configured antecedent clustering (Eqs. (4)-(7)); its ``fuzzifier`` is
+        the ``m`` of Eq. (15).
+    seed : int
+        Seeds the clustering.
     alignment : ndarray of shape (n_samples,) or None
         Labels of Eq. (8) (None for a fixed ``membership_spread``).
     sample_weight : ndarray of shape (n_samples,) or None
     per_rule : dict
         Constraint rows of the constrained rules (:func:`constraint_rows`, for
         ``n_clusters`` rules).
-    params : dict
-        The estimator's identification parameters and ``output``.
-    seed : int
+    options : IdentificationOptions
+    output : int
+        The index of the output, named in messages.
 
     Returns
     -------
@@ -415,43 +463,35 @@ def fit_output(Z, target, alignment, sample_weight, per_rule, params, seed):
     """
     n_inputs = Z.shape[1]
     p = n_inputs + 1
-    gk = gustafson_kessel(
+    gk = clusterer._cluster(
         np.c_[Z, target],
-        params["n_clusters"],
-        fuzzifier=params["fuzzifier"],
-        max_iter=params["max_iter"],
-        tol=params["tol"],
-        init=params["init"],
-        n_init=params["n_init"],
-        covariance_blend=params["covariance_blend"],
-        max_condition=params["max_condition"],
-        accelerate=params["accelerate"],
-        sample_weight=sample_weight,
-        random_state=seed,
+        sample_weight,
+        seed,
+        subject=f"output {output} of Type2FuzzyRegressor",
     )
     n_rules = gk.centers.shape[0]
     memberships = gk.memberships  # (n_samples, n_rules), Eq. (5) on d_r(k)
-    if params["membership_spread"] == "auto":
+    if options.membership_spread == "auto":
         spread = membership_spread(memberships, alignment)  # Eq. (8)
     else:
-        spread = np.full(n_rules, float(params["membership_spread"]))
+        spread = np.full(n_rules, float(options.membership_spread))
     antecedents = Type2FuzzyModel(
         centers=gk.centers,
         covariances=gk.covariances,
         norm_matrices=gk.norm_matrices,
         input_norms=antecedent_norms(
-            gk.covariances, gk.norm_matrices, n_inputs, params["antecedent"]
+            gk.covariances, gk.norm_matrices, n_inputs, options.antecedent
         ),
         membership_spread=spread,
         lower_coef=np.zeros((n_rules, p)),
         upper_coef=np.zeros((n_rules, p)),
         pinned=np.zeros(n_rules, dtype=bool),
-        fuzzifier=params["fuzzifier"],
-        interval=params["interval"],
+        fuzzifier=clusterer.fuzzifier,
+        interval=options.interval,
         softening=None,
     )
     antecedents = antecedents._replace(
-        softening=membership_softening(antecedents, params["softening"])
+        softening=membership_softening(antecedents, options.softening)
     )
     lower, upper = fit_consequents(
         antecedents,
@@ -460,12 +500,15 @@ def fit_output(Z, target, alignment, sample_weight, per_rule, params, seed):
         memberships,
         sample_weight,
         per_rule,
-        params,
+        options,
+        output=output,
     )
     return antecedents._replace(lower_coef=lower, upper_coef=upper), gk
 
 
-def fit_consequents(model, Z, target, memberships, sample_weight, per_rule, params):
+def fit_consequents(
+    model, Z, target, memberships, sample_weight, per_rule, options, *, output
+):
     """The consequents of one output model on given antecedents, Eqs. (10)-(14).
 
     Parameters
@@ -481,8 +524,10 @@ def fit_consequents(model, Z, target, memberships, sample_weight, per_rule, para
     sample_weight : ndarray of shape (n_samples,) or None
     per_rule : dict
         Constraint rows of the constrained rules (:func:`constraint_rows`).
-    params : dict
-        ``output_spread``, ``consequent``, ``solver_options``, ``output``.
+    options : IdentificationOptions
+        ``output_spread``, ``consequent`` and ``solver_options`` are used.
+    output : int
+        The index of the output, named in messages.
 
     Returns
     -------
@@ -490,19 +535,19 @@ def fit_consequents(model, Z, target, memberships, sample_weight, per_rule, para
         On standardised inputs and output.
     """
     n_samples, n_inputs = Z.shape
-    p = n_inputs + 1
     xi_spread = (
         output_spread(memberships, model.covariances)  # Eq. (10)
-        if params["output_spread"]
+        if options.output_spread
         else np.zeros(n_samples)
     )
     regressors = np.c_[np.ones(n_samples), Z]
     weights = (
         memberships if sample_weight is None else memberships * sample_weight[:, None]
     )
-    if params["consequent"] == "local":
+    solver = _Solver(options.solver_options, output)
+    if options.consequent == "local":
         return _local_coefficients(
-            regressors, weights, target, xi_spread, per_rule, params, p
+            regressors, weights, target, xi_spread, per_rule, solver
         )
     return _global_coefficients(
         model,
@@ -513,12 +558,18 @@ def fit_consequents(model, Z, target, memberships, sample_weight, per_rule, para
         xi_spread,
         sample_weight,
         per_rule,
-        params,
-        p,
+        solver,
     )
 
 
-def _solve_jointly(problems, rules, p, solver_options, output):
+class _Solver(NamedTuple):
+    """How the constrained problems of one output are solved and named."""
+
+    options: dict | None  # keyword arguments of cvxpy.Problem.solve
+    output: int
+
+
+def _solve_jointly(problems, rules, p, solver):
     """Solve block-separable rule problems as one; None if infeasible.
 
     ``problems`` maps rule -> (P, q, C, d). Returns rule -> solution.
@@ -538,23 +589,23 @@ def _solve_jointly(problems, rules, p, solver_options, output):
         q,
         np.vstack(C_parts),
         np.concatenate(d_parts),
-        solver_options=solver_options,
-        describe=f"output {output}, rules {list(rules)}",
+        solver_options=solver.options,
+        describe=f"output {solver.output}, rules {list(rules)}",
     )
     if x is None:
         return None
     return {rule: x[i * p : (i + 1) * p] for i, rule in enumerate(rules)}
 
 
-def _infeasible_rules(problems, rules, solver_options, output):
+def _infeasible_rules(problems, rules, solver):
     """The rules whose own constrained problem has no solution."""
     bad = []
     for rule in rules:
         P, q, C, d = problems[rule]
-        describe = f"output {output}, rule {rule}"
+        describe = f"output {solver.output}, rule {rule}"
         if reduce_rows(C, d)[2] or (
             solve_constrained_lsq(
-                P, q, C, d, solver_options=solver_options, describe=describe
+                P, q, C, d, solver_options=solver.options, describe=describe
             )
             is None
         ):
@@ -562,14 +613,14 @@ def _infeasible_rules(problems, rules, solver_options, output):
     return bad
 
 
-def _solve_rules(problems, rules, p, solver_options, output):
+def _solve_rules(problems, rules, p, solver):
     """:func:`_solve_jointly`, raising a ValueError that names the infeasible rules."""
-    solution = _solve_jointly(problems, rules, p, solver_options, output)
+    solution = _solve_jointly(problems, rules, p, solver)
     if solution is None:
-        bad = _infeasible_rules(problems, rules, solver_options, output)
+        bad = _infeasible_rules(problems, rules, solver)
         raise ValueError(
-            f"The constraints of output {output} are infeasible for rule(s) {bad} "
-            "(no local model satisfies them all)."
+            f"The constraints of output {solver.output} are infeasible for rule(s) "
+            f"{bad} (no local model satisfies them all)."
         )
     return solution
 
@@ -580,7 +631,7 @@ def _feasibility_problems(per_rule, rules, p):
     return {r: (np.eye(p), np.zeros(p), *_rule_rows(per_rule, r, p)) for r in rules}
 
 
-def _check_consistent(per_rule, rules, p, solver_options, output):
+def _check_consistent(per_rule, rules, p, solver):
     """Raise if some rule's lower and upper rows admit no common local model.
 
     A lower bound above an upper one (``a̲ · [1; s] >= 5`` and ``ā · [1; s] <= 0``)
@@ -599,11 +650,11 @@ def _check_consistent(per_rule, rules, p, solver_options, output):
     if not mixed:
         return
     problems = _feasibility_problems(per_rule, mixed, p)
-    if _solve_jointly(problems, mixed, p, solver_options, output) is None:
-        bad = _infeasible_rules(problems, mixed, solver_options, output)
+    if _solve_jointly(problems, mixed, p, solver) is None:
+        bad = _infeasible_rules(problems, mixed, solver)
         raise ValueError(
-            f"The lower and upper constraints of output {output} contradict each "
-            f"other for rule(s) {bad}: no local model satisfies both, so the "
+            f"The lower and upper constraints of output {solver.output} contradict "
+            f"each other for rule(s) {bad}: no local model satisfies both, so the "
             "interval of the rule's output would be inverted."
         )
 
@@ -615,14 +666,15 @@ def _local_problem(regressors, weights, target):
     return cholesky_objective(gram, rhs)
 
 
-def _local_coefficients(regressors, weights, target, xi_spread, per_rule, params, p):
+def _local_coefficients(regressors, weights, target, xi_spread, per_rule, solver):
     """Eqs. (11)-(12), or (13)-(14) for the constrained rules (paper's estimation)."""
+    p = regressors.shape[1]
     lower = local_consequents(regressors, weights, target - xi_spread)
     upper = local_consequents(regressors, weights, target + xi_spread)
     rules = sorted(per_rule)
     if not rules:
         return lower, upper
-    _check_consistent(per_rule, rules, p, params["solver_options"], params["output"])
+    _check_consistent(per_rule, rules, p, solver)
     problems = {}
     for rule in rules:
         (C_lo, d_lo), (C_up, d_up) = per_rule[rule]
@@ -638,16 +690,14 @@ def _local_coefficients(regressors, weights, target, xi_spread, per_rule, params
             C,
             np.concatenate([d_lo, d_up]),
         )
-    solution = _solve_rules(
-        problems, rules, 2 * p, params["solver_options"], params["output"]
-    )
+    solution = _solve_rules(problems, rules, 2 * p, solver)
     for rule, x in solution.items():
         lower[rule], upper[rule] = x[:p], x[p:]
     return lower, upper
 
 
 def _global_coefficients(
-    model, Z, regressors, weights, target, xi_spread, sample_weight, per_rule, params, p
+    model, Z, regressors, weights, target, xi_spread, sample_weight, per_rule, solver
 ):
     """Centres by least squares on the type-reduced output, spreads by Eq. (12).
 
@@ -656,6 +706,7 @@ def _global_coefficients(
     closest to the local estimate of Eq. (12) such that ``a ± δ`` satisfy them
     (``δ = 0`` is feasible once the centres are).
     """
+    p = regressors.shape[1]
     delta = local_consequents(regressors, weights, xi_spread)
     _, lower_w, upper_w = type2_weights(model, Z)
     lower_design_t, upper_design_t = global_design(regressors, lower_w, upper_w)
@@ -666,7 +717,7 @@ def _global_coefficients(
     rules = sorted(per_rule)
     if not rules:
         return centre - delta, centre + delta
-    centre = _constrained_centres(gram, rhs, per_rule, rules, centre.shape[0], params)
+    centre = _constrained_centres(gram, rhs, per_rule, rules, centre.shape[0], solver)
     problems = {
         rule: (
             *_local_problem(regressors, weights[:, rule], xi_spread),
@@ -674,15 +725,13 @@ def _global_coefficients(
         )
         for rule in rules
     }
-    solution = _solve_rules(
-        problems, rules, p, params["solver_options"], params["output"]
-    )
+    solution = _solve_rules(problems, rules, p, solver)
     for rule, x in solution.items():
         delta[rule] = x
     return centre - delta, centre + delta
 
 
-def _constrained_centres(gram, rhs, per_rule, rules, n_rules, params):
+def _constrained_centres(gram, rhs, per_rule, rules, n_rules, solver):
     """The centre coefficients of all rules under every row of both bounds."""
     p = per_rule[rules[0]][0][0].shape[1]
     P, q = cholesky_objective(gram, rhs)
@@ -694,16 +743,14 @@ def _constrained_centres(gram, rhs, per_rule, rules, n_rules, params):
         q,
         np.vstack([C_lo, C_up]),
         np.concatenate([d_lo, d_up]),
-        solver_options=params["solver_options"],
-        describe=f"output {params['output']} (centres of all rules)",
+        solver_options=solver.options,
+        describe=f"output {solver.output} (centres of all rules)",
     )
     if x is None:
         problems = _feasibility_problems(per_rule, rules, p)
-        bad = _infeasible_rules(
-            problems, rules, params["solver_options"], params["output"]
-        )
+        bad = _infeasible_rules(problems, rules, solver)
         raise ValueError(
-            f"The constraints of output {params['output']} are infeasible for "
+            f"The constraints of output {solver.output} are infeasible for "
             f"rule(s) {bad} (no local model satisfies them all, or the lower and "
             "upper constraints of a rule contradict each other)."
         )

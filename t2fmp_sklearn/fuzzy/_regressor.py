@@ -24,12 +24,11 @@ from numbers import Integral, Real
 
 import numpy as np
 from sklearn.base import BaseEstimator, RegressorMixin
-from sklearn.exceptions import ConvergenceWarning
 from sklearn.utils import check_random_state
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from .._fuzzy_math import fuzzy_memberships, squared_norm_distances
-from ..cluster._gk import GK_PARAMETER_CONSTRAINTS
+from ..cluster import GKClustering
 from ..utils import (
     Interval,
     StrOptions,
@@ -38,9 +37,11 @@ from ..utils import (
     check_groups,
     check_order,
     check_positive_weights,
+    constraint_output,
     single_blas_thread,
 )
 from ._identification import (
+    IdentificationOptions,
     aligned_positions,
     canonical_order,
     coefficients_to_data_units,
@@ -62,6 +63,17 @@ PAPER_PARAMETERS = {
     "softening": 0.0,
     "consequent": "local",
 }
+
+
+def _default_clusterer():
+    """The antecedent clustering of ``clusterer=None``: ``GKClustering(tol=1e-2)``.
+
+    Looser than :class:`~t2fmp_sklearn.GKClustering`'s own default (1e-4), as in
+    Babuška's fuzzy identification toolbox: on the letters A and G (real and
+    embedded, 8 rules) Et changes by less than 0.1 % between 1e-2 and 1e-4 while
+    the G-K iterations fall by a factor of 2 to 4.
+    """
+    return GKClustering(tol=1e-2)
 
 
 def _numeric_targets(y):
@@ -149,7 +161,7 @@ def refit_consequents(estimator, X, y, *, constraints=None, sample_weight=None):
     refitted = copy.copy(estimator)
     refitted.constraints = constraints
     grouped = refitted._constraints_by_output()
-    params = refitted._identification_params()
+    options = refitted._identification_options()
     input_range = np.stack([X.min(axis=0), X.max(axis=0)])
     models = []
     with single_blas_thread():
@@ -169,7 +181,8 @@ def refit_consequents(estimator, X, y, *, constraints=None, sample_weight=None):
                 fuzzy_memberships(distances, model.fuzzifier),
                 sample_weight,
                 constraint_rows(grouped.get(r, []), model.n_rules, input_range, units),
-                {**params, "output": r},
+                options,
+                output=r,
             )
             models.append(
                 model._replace(
@@ -195,8 +208,15 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
     ----------
     n_clusters : int, default=8
         Number of rules ``L`` per output model.
-    fuzzifier : float, default=2.0
-        ``m > 1`` of the clustering (Eq. (4)) and of the memberships (Eq. (15)).
+    clusterer : GKClustering or None, default=None
+        The G-K clustering of the antecedents (Eqs. (4)-(7)), run once per output
+        on ``[s; ξ_r]``; its ``fuzzifier`` is also the ``m`` of the memberships of
+        Eq. (15). Its ``n_clusters`` and ``random_state`` are replaced by this
+        estimator's. None: ``GKClustering(tol=1e-2)`` (see Notes); a clusterer
+        given here is cloned, never changed, and its parameters are searched as
+        ``clusterer__tol``, ``clusterer__fuzzifier``, ... Its ``init`` must be
+        ``"k-means++"`` or ``"random"`` (each output model is clustered on its own
+        standardised data).
     membership_spread : "auto" or float, default="auto"
         ``Δμ`` of Eqs. (9) and (16). ``"auto"``: Eq. (8), from the aligned
         demonstrations given as ``groups`` to :meth:`fit` (all of equal length); without
@@ -245,26 +265,9 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         Keyword arguments of ``cvxpy.Problem.solve`` for the constrained fits
         (Clarabel settings such as ``max_iter``; never a warm start, so that a
         fit does not depend on earlier ones).
-    max_iter : int, default=300
-        Iteration limit of each G-K clustering.
-    tol : float, default=1e-2
-        Convergence threshold of the G-K memberships (largest change between two
-        iterations). Looser than :class:`~t2fmp_sklearn.GKClustering`'s default, as
-        in Babuška's fuzzy identification toolbox: on the letters A and G (real and
-        embedded, 8 rules) Et changes by less than 0.1 % between 1e-2 and 1e-4 while
-        the iterations fall by a factor of 2 to 4.
-    init : {"k-means++", "random"}, default="k-means++"
-        G-K initialisation.
-    n_init : int, default=1
-        G-K runs per output; the lowest objective is kept.
-    covariance_blend : float, default=0.0
-        G-K covariance regularisation ``γ`` (see :class:`~t2fmp_sklearn.GKClustering`).
-    max_condition : float, default=1e15
-        G-K condition-number limit ``β``.
-    accelerate : bool, default=True
-        SQUAREM acceleration of the G-K iteration.
     random_state : int, RandomState instance or None, default=None
-        Seeds the clusterings.
+        Seeds the clusterings: one seed per output model is drawn from it, so
+        that the models of a fit differ in their seeding but a fit is reproducible.
 
     Attributes
     ----------
@@ -309,6 +312,10 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
     (measured: at most 1e-6). Spreads whose square is not a normal float64
     (about 1e-154 to 1e154) raise a ValueError.
 
+    The default clusterer is looser than
+    :class:`~t2fmp_sklearn.GKClustering`'s own default (``tol=1e-4``), as in
+    Babuška's fuzzy identification toolbox (:func:`_default_clusterer`).
+
     The reproduction is C∞ in the input for the default ``interval`` and a
     fuzzifier ``m <= 2``: the memberships of Eq. (15) contain ``D^(1/(m-1))``,
     twice differentiable at ``D = 0`` only for ``m <= 2`` (with ``softening > 0``
@@ -335,8 +342,8 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
     """
 
     _parameter_constraints: dict = {
-        **{k: v for k, v in GK_PARAMETER_CONSTRAINTS.items() if k != "cluster_volume"},
-        "init": [StrOptions({"k-means++", "random"})],
+        "n_clusters": [Interval(Integral, 1, None, closed="left")],
+        "clusterer": [GKClustering, None],
         "membership_spread": [
             StrOptions({"auto"}),
             Interval(Real, 0.0, 1.0, closed="both"),
@@ -348,13 +355,14 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         "softening": [Interval(Real, 0.0, None, closed="left")],
         "constraints": [list, tuple, None],
         "solver_options": [dict, None],
+        "random_state": ["random_state"],
     }
 
     def __init__(
         self,
         n_clusters=8,
         *,
-        fuzzifier=2.0,
+        clusterer=None,
         membership_spread="auto",
         output_spread=True,
         antecedent="marginal",
@@ -363,17 +371,10 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         consequent="global",
         constraints=None,
         solver_options=None,
-        max_iter=300,
-        tol=1e-2,
-        init="k-means++",
-        n_init=1,
-        covariance_blend=0.0,
-        max_condition=1e15,
-        accelerate=True,
         random_state=None,
     ):
         self.n_clusters = n_clusters
-        self.fuzzifier = fuzzifier
+        self.clusterer = clusterer
         self.membership_spread = membership_spread
         self.output_spread = output_spread
         self.antecedent = antecedent
@@ -382,13 +383,6 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         self.consequent = consequent
         self.constraints = constraints
         self.solver_options = solver_options
-        self.max_iter = max_iter
-        self.tol = tol
-        self.init = init
-        self.n_init = n_init
-        self.covariance_blend = covariance_blend
-        self.max_condition = max_condition
-        self.accelerate = accelerate
         self.random_state = random_state
 
     @_fit_context(prefer_skip_nested_validation=True)
@@ -447,17 +441,7 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
             alignment, notes = aligned_positions(X, groups)
             for note in notes:  # pointing at the caller of fit
                 warnings.warn(note, UserWarning, stacklevel=3)
-        models, n_iter, converged, units = self._fit_models(
-            X, Y, alignment, sample_weight
-        )
-        if not all(converged):
-            warnings.warn(
-                f"The G-K clustering of output(s) "
-                f"{[r for r, c in enumerate(converged) if not c]} did not converge in "
-                f"max_iter={self.max_iter} iterations.",
-                ConvergenceWarning,
-                stacklevel=2,
-            )
+        models, n_iter, units = self._fit_models(X, Y, alignment, sample_weight)
         self.models_ = models
         self._stack = ModelStack(models)
         self._input_units = (units.x_mean, units.x_scale)
@@ -468,76 +452,59 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
 
     def _fit_models(self, X, Y, alignment, sample_weight):
         """The model of every output, identified on standardised data and stated
-        in the data's units; the G-K iterations and convergence flags; the units
-        of the last output."""
+        in the data's units; the G-K iterations; the units of the last output."""
+        clusterer = self._clusterer()
         constraints = self._constraints_by_output()
         seeds = check_random_state(self.random_state).randint(
             np.iinfo(np.int32).max, size=self.n_outputs_
         )
-        params = self._identification_params()
+        options = self._identification_options()
         input_range = np.stack([X.min(axis=0), X.max(axis=0)])
-        models, n_iter, converged = [], [], []
+        models, n_iter = [], []
         with single_blas_thread():
             for r, units in enumerate(data_units(X, Y)):
                 model, gk = fit_output(
                     (X - units.x_mean) / units.x_scale,
                     (Y[:, r] - units.y_mean) / units.y_scale,
-                    alignment,
-                    sample_weight,
-                    constraint_rows(
+                    clusterer,
+                    seeds[r],
+                    alignment=alignment,
+                    sample_weight=sample_weight,
+                    per_rule=constraint_rows(
                         constraints.get(r, []), self.n_clusters, input_range, units
                     ),
-                    {**params, "output": r},
-                    seeds[r],
+                    options=options,
+                    output=r,
                 )
                 models.append(to_data_units(model, units, self.antecedent))
                 n_iter.append(gk.n_iter)
-                converged.append(gk.converged)
-        return models, n_iter, converged, units
+        return models, n_iter, units
+
+    def _clusterer(self):
+        """The configured clustering of the antecedents (validated, not fitted)."""
+        base = _default_clusterer() if self.clusterer is None else self.clusterer
+        clusterer = base._configured(self.n_clusters)
+        if not isinstance(clusterer.init, str):
+            raise ValueError(
+                "clusterer.init must be 'k-means++' or 'random' for "
+                "Type2FuzzyRegressor: each output model is clustered on its own "
+                "standardised data, where given centres have no meaning."
+            )
+        return clusterer
 
     def _constraints_by_output(self):
         """The constraints grouped by the output they name."""
         grouped = {}
         for constraint in self.constraints or []:
-            if not hasattr(constraint, "rows"):
-                raise TypeError(
-                    "constraints must be OutputBounds, SlopeBounds or "
-                    f"LinearConstraint objects, got {type(constraint).__name__}."
-                )
-            output = constraint.output
-            if isinstance(output, bool) or not isinstance(output, Integral):
-                raise TypeError(
-                    f"{type(constraint).__name__}: output must be an int, got "
-                    f"{output!r}."
-                )
-            if not 0 <= output < self.n_outputs_:
-                raise ValueError(
-                    f"A constraint names output {output}, but y has "
-                    f"{self.n_outputs_} output(s)."
-                )
+            output = constraint_output(constraint, self.n_outputs_)
             grouped.setdefault(output, []).append(constraint)
         return grouped
 
-    def _identification_params(self):
-        names = (
-            "n_clusters",
-            "fuzzifier",
-            "membership_spread",
-            "output_spread",
-            "antecedent",
-            "interval",
-            "softening",
-            "consequent",
-            "solver_options",
-            "max_iter",
-            "tol",
-            "init",
-            "n_init",
-            "covariance_blend",
-            "max_condition",
-            "accelerate",
+    def _identification_options(self):
+        """The parameters of Eqs. (8)-(14), as the identification takes them."""
+        return IdentificationOptions(
+            **{name: getattr(self, name) for name in IdentificationOptions._fields}
         )
-        return {name: getattr(self, name) for name in names}
 
     def predict(self, X, return_std=False):
         """Reproduce the trajectory at inputs ``X``, Eqs. (15)-(18).

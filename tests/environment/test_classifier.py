@@ -6,8 +6,10 @@ import warnings
 import numpy as np
 import pytest
 from scipy.spatial import cKDTree
+from sklearn.base import clone
 from sklearn.exceptions import ConvergenceWarning
 
+from t2fmp_sklearn import GKClustering
 from t2fmp_sklearn.datasets import load_point_cloud, make_point_cloud
 from t2fmp_sklearn.environment import EnvironmentClassifier, distance_losses
 
@@ -15,6 +17,11 @@ from t2fmp_sklearn.environment import EnvironmentClassifier, distance_losses
 # "near" positions (inside the shape or touching it) should be collision, "far"
 # positions free. The query box is the cloud's, grown by 0.25 W on every side.
 NEAR, FAR = 0.01, 0.1
+
+
+def _clusterer(**params):
+    """The classifier's default clusterer with some parameters changed."""
+    return GKClustering(**{"tol": 1e-3, "max_condition": 100.0, **params})
 
 
 def _naive_gamma(X, P, centers, norms, m, gain, weights=None):
@@ -66,7 +73,9 @@ def _fractions(env, queries, truth, far=FAR):
 def test_gamma_matches_naive_loops(fuzzifier, n_features):
     rng = np.random.default_rng(0)
     P = rng.normal(size=(120, n_features)) * np.arange(1, n_features + 1)
-    env = EnvironmentClassifier(4, fuzzifier=fuzzifier, gain=1.5, random_state=0).fit(P)
+    env = EnvironmentClassifier(
+        4, clusterer=_clusterer(fuzzifier=fuzzifier), gain=1.5, random_state=0
+    ).fit(P)
     X = rng.normal(size=(30, n_features)) * 3
     mu, J, eta2, gamma = _naive_gamma(
         X, P, env.cluster_centers_, env.norm_matrices_, fuzzifier, 1.5
@@ -136,7 +145,9 @@ def test_gamma_does_not_depend_on_units_or_cluster_volume():
     np.testing.assert_allclose(
         millimetres.score_samples(1000 * Q), metres.score_samples(Q), rtol=1e-6
     )
-    volume = EnvironmentClassifier(8, cluster_volume=5.0, random_state=0).fit(X)
+    volume = EnvironmentClassifier(
+        8, clusterer=_clusterer(cluster_volume=5.0), random_state=0
+    ).fit(X)
     np.testing.assert_allclose(volume.score_samples(Q), metres.score_samples(Q))
     assert volume.eta2_ == pytest.approx(5.0 ** (1 / 3) * metres.eta2_)
 
@@ -192,9 +203,9 @@ def test_integer_sample_weights_equal_repeated_points():
     rng = np.random.default_rng(5)
     X = rng.normal(size=(60, 2))
     w = rng.integers(1, 4, size=60)
-    init = X[:3]
-    a = EnvironmentClassifier(3, init=init).fit(X, sample_weight=w)
-    b = EnvironmentClassifier(3, init=init).fit(np.repeat(X, w, axis=0))
+    env = EnvironmentClassifier(3, clusterer=_clusterer(init=X[:3]))
+    a = clone(env).fit(X, sample_weight=w)
+    b = clone(env).fit(np.repeat(X, w, axis=0))
     np.testing.assert_allclose(a.cluster_centers_, b.cluster_centers_, rtol=1e-6)
     assert a.eta2_ == pytest.approx(b.eta2_, rel=1e-6)
 
@@ -374,7 +385,9 @@ def test_flat_wall_gets_a_collision_slab_not_a_membrane():
     assert (
         np.mean(EnvironmentClassifier(random_state=0).fit(X).predict(off) == -1) > 0.9
     )
-    membrane = EnvironmentClassifier(max_condition=1e15, random_state=0).fit(X)
+    membrane = EnvironmentClassifier(
+        clusterer=_clusterer(max_condition=1e15), random_state=0
+    ).fit(X)
     assert np.mean(membrane.predict(off) == -1) < 0.1
 
 
@@ -406,10 +419,40 @@ def test_bad_positions_and_parameters_raise_clear_errors():
     with pytest.raises(ValueError, match="NaN"):
         env.score_samples([[0.0, np.nan, 0.0]])
     with pytest.raises(ValueError, match="init centres must have shape"):
-        EnvironmentClassifier(5, init=X[:4]).fit(X)
+        EnvironmentClassifier(5, clusterer=_clusterer(init=X[:4])).fit(X)
     with pytest.raises(ValueError, match="max_samples=3 should be >= n_clusters=5"):
         EnvironmentClassifier(5, max_samples=3).fit(X)
     with pytest.raises(ValueError, match="gain"):
         EnvironmentClassifier(gain=0.0).fit(X)
     with pytest.raises(ValueError, match="with positive weight"):
         EnvironmentClassifier(5).fit(X, sample_weight=np.r_[np.ones(4), np.zeros(496)])
+
+
+# ---------------------------------------------------------------------------
+# The clusterer
+# ---------------------------------------------------------------------------
+
+
+def test_default_clusterer_is_the_stated_one_and_is_searchable():
+    X = make_point_cloud("ring", 600, random_state=0)
+    Q = np.random.default_rng(3).uniform(-1.5, 1.5, (200, 2))
+    default = EnvironmentClassifier(6, random_state=0).fit(X)
+    explicit = EnvironmentClassifier(6, clusterer=_clusterer(), random_state=0).fit(X)
+    np.testing.assert_array_equal(default.score_samples(Q), explicit.score_samples(Q))
+    assert default.fuzzifier_ == 2.0
+    params = explicit.get_params()
+    assert params["clusterer__max_condition"] == 100.0
+    explicit.set_params(clusterer__fuzzifier=1.5)
+    assert explicit.clusterer.fuzzifier == 1.5
+
+
+def test_clusterer_is_not_changed_and_its_clusters_are_overridden():
+    X = make_point_cloud("ring", 600, random_state=0)
+    clusterer = _clusterer(n_clusters=2, fuzzifier=1.8)
+    env = EnvironmentClassifier(5, clusterer=clusterer, random_state=0).fit(X)
+    assert env.cluster_centers_.shape == (5, 2) and env.fuzzifier_ == 1.8
+    assert clusterer.n_clusters == 2 and not hasattr(clusterer, "cluster_centers_")
+    with pytest.raises(ValueError, match="tol"):
+        EnvironmentClassifier(5, clusterer=_clusterer(tol=-1.0)).fit(X)
+    with pytest.warns(ConvergenceWarning, match="EnvironmentClassifier.*max_iter=1"):
+        EnvironmentClassifier(5, clusterer=_clusterer(max_iter=1)).fit(X)

@@ -10,7 +10,7 @@ from scipy.optimize import minimize_scalar
 from sklearn.base import BaseEstimator
 from test_fmpec import _curve_demos, dense_inputs, fitted, scene, wall_scene
 
-from t2fmp_sklearn import Type2FuzzyRegressor
+from t2fmp_sklearn import GKClustering, Type2FuzzyRegressor
 from t2fmp_sklearn.datasets import make_point_cloud
 from t2fmp_sklearn.environment import (
     FMPEC,
@@ -32,7 +32,8 @@ REGULATIONS = ["minimal", "paper"]
 def _environment(dim, fuzzifier=2.0):
     shape = "c" if dim == 2 else "torus"
     cloud = make_point_cloud(shape, 1500, random_state=0)
-    return EnvironmentClassifier(12, fuzzifier=fuzzifier, random_state=0).fit(cloud)
+    clusterer = GKClustering(tol=1e-3, max_condition=100.0, fuzzifier=fuzzifier)
+    return EnvironmentClassifier(12, clusterer=clusterer, random_state=0).fit(cloud)
 
 
 def _segments(dim, n, seed=0):

@@ -6,11 +6,12 @@ import warnings
 import numpy as np
 import pytest
 from sklearn.base import clone
+from sklearn.exceptions import ConvergenceWarning
 from sklearn.model_selection import GridSearchCV, LeaveOneGroupOut
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
 
-from t2fmp_sklearn import Type2FuzzyRegressor
+from t2fmp_sklearn import GKClustering, Type2FuzzyRegressor
 from t2fmp_sklearn.cluster import fuzzy_memberships, squared_norm_distances
 from t2fmp_sklearn.datasets import make_letter_demos
 from t2fmp_sklearn.fuzzy import (
@@ -216,12 +217,13 @@ def test_bad_input_raises(letter):
 
 def test_pipeline_grid_search_and_leave_one_demo_out(letter):
     X, y, groups = letter
-    pipe = make_pipeline(StandardScaler(), Type2FuzzyRegressor(random_state=0))
+    t2fmp = Type2FuzzyRegressor(clusterer=GKClustering(tol=1e-2), random_state=0)
+    pipe = make_pipeline(StandardScaler(), t2fmp)
     search = GridSearchCV(
         pipe,
         {
             "type2fuzzyregressor__n_clusters": [3, 8],
-            "type2fuzzyregressor__fuzzifier": [1.5, 2.0],
+            "type2fuzzyregressor__clusterer__fuzzifier": [1.5, 2.0],
         },
         cv=LeaveOneGroupOut(),
         scoring=get_scorer("neg_trajectory_error"),
@@ -234,6 +236,42 @@ def test_pipeline_grid_search_and_leave_one_demo_out(letter):
         best.fit(X[train], y[train])
         errors.append(trajectory_error(y[test], best.predict(X[test])))
     assert search.best_score_ == pytest.approx(-np.mean(errors), rel=1e-9)
+
+
+def test_default_clusterer_is_the_stated_one(letter):
+    X, y, groups = letter
+    default = Type2FuzzyRegressor(6, random_state=0).fit(X, y, groups=groups)
+    explicit = Type2FuzzyRegressor(
+        6, clusterer=GKClustering(tol=1e-2), random_state=0
+    ).fit(X, y, groups=groups)
+    np.testing.assert_array_equal(default.predict(_t()), explicit.predict(_t()))
+    np.testing.assert_array_equal(default.n_iter_, explicit.n_iter_)
+
+
+def test_clusterer_is_cloned_and_owns_the_clustering_parameters(letter):
+    X, y, groups = letter
+    clusterer = GKClustering(n_clusters=2, fuzzifier=1.7, tol=1e-3, random_state=5)
+    model = Type2FuzzyRegressor(5, clusterer=clusterer, random_state=0)
+    model.fit(X, y, groups=groups)
+    # n_clusters and random_state are the regressor's; the rest the clusterer's.
+    assert all(m.n_rules == 5 and m.fuzzifier == 1.7 for m in model.models_)
+    assert clusterer.n_clusters == 2 and not hasattr(clusterer, "cluster_centers_")
+    assert model.get_params()["clusterer__tol"] == 1e-3
+    with pytest.raises(ValueError, match="tol"):
+        Type2FuzzyRegressor(clusterer=GKClustering(tol=-1.0)).fit(X, y)
+    with pytest.raises(ValueError, match="clusterer.init"):
+        Type2FuzzyRegressor(2, clusterer=GKClustering(init=np.zeros((2, 2)))).fit(X, y)
+    with pytest.raises(ValueError, match="clusterer"):
+        Type2FuzzyRegressor(clusterer="G-K").fit(X, y)
+
+
+def test_convergence_warning_names_the_output(letter):
+    X, y, groups = letter
+    model = Type2FuzzyRegressor(
+        6, clusterer=GKClustering(max_iter=1), random_state=0
+    )
+    with pytest.warns(ConvergenceWarning, match="output 1 of Type2FuzzyRegressor"):
+        model.fit(X, y, groups=groups)
 
 
 def test_pickle_clone_and_feature_names(letter):

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from t2fmp_sklearn import Type2FuzzyRegressor
+from t2fmp_sklearn import GKClustering, Type2FuzzyRegressor
 from t2fmp_sklearn.datasets import make_letter_demos
 from t2fmp_sklearn.fuzzy import (
     INTERVALS,
@@ -200,8 +200,9 @@ def _refine(estimator, X):
         {},
         {"interval": "smooth-clip"},
         {"membership_spread": 0.0},
-        {"fuzzifier": 1.5},
-        {"fuzzifier": 3.0},  # softened memberships: no cusp at the centres
+        {"clusterer": GKClustering(tol=1e-2, fuzzifier=1.5)},
+        # softened memberships: no cusp at the centres
+        {"clusterer": GKClustering(tol=1e-2, fuzzifier=3.0)},
         {"consequent": "local", "antecedent": "paper"},
     ],
 )
