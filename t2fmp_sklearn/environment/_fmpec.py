@@ -262,6 +262,9 @@ class FMPEC(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
     estimator_ : Type2FuzzyRegressor
         The regulated T2FMP, with the antecedents of ``original_estimator_``.
         ``predict`` uses it.
+    rules_ : RuleSet
+        The rules of ``estimator_`` (the regulated model of each output), which
+        :meth:`predict` reproduces.
     original_estimator_ : Type2FuzzyRegressor
         The T2FMP fitted to the demonstrations, before regulation.
     environment_ : EnvironmentClassifier
@@ -640,6 +643,7 @@ class FMPEC(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
     def _set_result(self, regressor, trajectory, check, planes, n_iter, scale, stop):
         """The fitted attributes of the regulation, and the warning of a failure."""
         self.estimator_ = regressor
+        self.rules_ = regressor.rules_
         self.trajectory_ = trajectory
         self.scores_ = check.scores
         self.segment_scores_ = check.segment_scores

@@ -20,8 +20,6 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..fuzzy._model import type2_weights
-
 #: Relative size below which a vector of the plane construction counts as zero.
 _DEGENERATE = 1e-9
 
@@ -71,7 +69,8 @@ class CollisionPlane(NamedTuple):
 
 def _memberships(regressor, X):
     """Type-1 memberships (Eq. (15)) of every output model, rule-major."""
-    return [type2_weights(model, X)[0] for model in regressor.models_]
+    memberships = regressor.rules_.memberships(X)
+    return [memberships[r, : m.n_rules] for r, m in enumerate(regressor.rules_)]
 
 
 def _segment_rules(memberships, first, last, threshold):

@@ -41,7 +41,6 @@ References
    (ch. 23: least distance programming).
 """
 
-import copy
 from typing import NamedTuple
 
 import numpy as np
@@ -50,7 +49,6 @@ import scipy.optimize
 from scipy.spatial import cKDTree
 
 from .._fuzzy_math import standardization
-from ..fuzzy._model import ModelStack
 
 #: Reference inputs of the objective: at least this many along the trajectory.
 _MIN_REFERENCE = 256
@@ -149,7 +147,6 @@ class ChangeBasis:
             for a, b in zip(np.cumsum([0, *sizes[:-1]]), np.cumsum(sizes), strict=True)
         ]
         self.n_vars = int(sum(sizes))
-        self._stack = ModelStack(regressor.models_)
 
     def designs(self, X):
         """``B_r`` with ``δξ_r(X) = B_r Δ_r`` for every output.
@@ -163,7 +160,7 @@ class ChangeBasis:
         designs : list of ndarray of shape (n, n_rules_r * 2 * (n_inputs + 1))
             Columns ordered (rule, lower or upper, coefficient).
         """
-        _, bounds, totals = self._stack.intervals(X)
+        _, bounds, totals = self.regressor.rules_.intervals(X)
         weights = 0.5 * bounds / totals  # (2, n_models, n_rules_max, n)
         z = np.c_[np.ones(X.shape[0]), (X - self.mean) / self.scale]
         return [
@@ -199,8 +196,10 @@ class ChangeBasis:
         ]
 
     def apply(self, x):
-        """A copy of the regressor with the changes ``x`` added to its rules."""
-        models = list(self.regressor.models_)
+        """A fitted regressor like the learnt one, the changes ``x`` added to its
+        rules."""
+        learnt = self.regressor.rules_
+        models = list(learnt.models)
         for r, change in enumerate(self.original_coef(x)):
             rules = self.rules[r]
             if rules.size == 0:
@@ -209,10 +208,7 @@ class ChangeBasis:
             lower[rules] += change[:, 0]
             upper[rules] += change[:, 1]
             models[r] = models[r]._replace(lower_coef=lower, upper_coef=upper)
-        regulated = copy.copy(self.regressor)
-        regulated.models_ = models
-        regulated._stack = ModelStack(models)
-        return regulated
+        return self.regressor.with_rules(learnt.with_coefficients(models))
 
 
 def _pinned_null_space(basis, pinned):
@@ -232,7 +228,7 @@ def _estimator_rows(basis, constraints, input_range):
     C, d = [np.empty((0, basis.n_vars))], [np.empty(0)]
     for constraint in constraints:
         r = int(constraint.output)
-        model = basis.regressor.models_[r]
+        model = basis.regressor.rules_[r]
         rules, A, b, bound = constraint.rows(n_inputs, model.n_rules, input_range)
         sides = {"lower": (0,), "upper": (1,), "both": (0, 1)}[bound]
         for position, rule in enumerate(basis.rules[r].tolist()):
@@ -310,7 +306,7 @@ class MinimalRegulation:
     ):
         reference = reference_inputs(inputs)
         self.basis = ChangeBasis(
-            regressor, [np.arange(m.n_rules) for m in regressor.models_], reference
+            regressor, [np.arange(m.n_rules) for m in regressor.rules_], reference
         )
         self.learnt = regressor.predict(reference)
         self.extent = float(np.ptp(self.learnt, axis=0).max())

@@ -82,7 +82,7 @@ def _demonstrations(regressor, X, Y):
         inputs=inputs,
         inverse=inverse.ravel(),
         dominant=[np.argmax(m, axis=0) for m in _memberships(regressor, X)],
-        n_rules=[model.n_rules for model in regressor.models_],
+        n_rules=[model.n_rules for model in regressor.rules_],
         constraints=list(regressor.constraints or []),
     )
 

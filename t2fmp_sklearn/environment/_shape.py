@@ -11,11 +11,8 @@ References
    Imitation Learning", IEEE Transactions on Robotics.
 """
 
-import copy
-
 import numpy as np
 
-from ..fuzzy._model import ModelStack
 from ._planes import _DEGENERATE
 
 #: Smallest scale ``ω`` of Eq. (38) (its constraint ``ω > 0``).
@@ -99,11 +96,7 @@ def _scaled_model(model, scale, anchor):
 
 
 def _scaled_regressor(regressor, scale, anchor):
-    """A copy of a fitted T2FMP whose trajectory is scaled about ``anchor``."""
-    scaled = copy.copy(regressor)
-    scaled.models_ = [
-        _scaled_model(model, scale, anchor[r])
-        for r, model in enumerate(regressor.models_)
-    ]
-    scaled._stack = ModelStack(scaled.models_)
-    return scaled
+    """A fitted T2FMP like ``regressor`` whose trajectory is scaled about ``anchor``."""
+    rules = regressor.rules_
+    scaled = [_scaled_model(model, scale, anchor[r]) for r, model in enumerate(rules)]
+    return regressor.with_rules(rules.with_models(scaled))

@@ -1,13 +1,12 @@
 """Interval type-2 Takagi-Sugeno fuzzy models: the T2FMP regressor and its maths."""
 
+from ._consequents import global_consequents, local_consequents
 from ._constraints import LinearConstraint, OutputBounds, SlopeBounds, SolverWarning
 from ._identification import demonstration_alignment
 from ._intervals import INTERVALS, interval_memberships
 from ._model import (
     Type2FuzzyModel,
     antecedent_norms,
-    global_consequents,
-    local_consequents,
     membership_softening,
     membership_spread,
     output_spread,
@@ -15,12 +14,16 @@ from ._model import (
     type2_weights,
 )
 from ._regressor import PAPER_PARAMETERS, Type2FuzzyRegressor, refit_consequents
+from ._rules import RuleSet
+from ._stack import ModelStack
 
 __all__ = [
     "INTERVALS",
     "LinearConstraint",
+    "ModelStack",
     "PAPER_PARAMETERS",
     "OutputBounds",
+    "RuleSet",
     "SlopeBounds",
     "SolverWarning",
     "Type2FuzzyModel",

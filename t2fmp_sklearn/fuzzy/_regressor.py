@@ -18,12 +18,11 @@ References
 .. [2] R. Babuška, "Fuzzy Modeling for Control", Kluwer, 1998.
 """
 
-import copy
 import warnings
 from numbers import Integral, Real
 
 import numpy as np
-from sklearn.base import BaseEstimator, RegressorMixin
+from sklearn.base import BaseEstimator, RegressorMixin, clone
 from sklearn.utils import check_random_state
 from sklearn.utils.validation import check_is_fitted, validate_data
 
@@ -44,17 +43,18 @@ from ._identification import (
     IdentificationOptions,
     aligned_positions,
     canonical_order,
-    coefficients_to_data_units,
     constraint_rows,
-    data_units,
     fit_consequents,
     fit_output,
-    inputs_to_standard,
+)
+from ._intervals import INTERVALS
+from ._rules import RuleSet
+from ._units import (
+    coefficients_to_data_units,
+    data_units,
     to_data_units,
     to_standard_units,
 )
-from ._intervals import INTERVALS
-from ._model import ModelStack
 
 #: The identification printed in [1]: ``Type2FuzzyRegressor(**PAPER_PARAMETERS)``.
 PAPER_PARAMETERS = {
@@ -101,6 +101,28 @@ def _numeric_targets(y):
             "y must hold numbers (the outputs ξ: positions, velocities, ...), got "
             f"an array of dtype {array.dtype} ({exc})."
         ) from exc
+
+
+#: The fitted attributes of a regressor that describe its identification, kept by
+#: :meth:`Type2FuzzyRegressor.with_rules` (besides the rules themselves).
+_FIT_METADATA = (
+    "n_features_in_",
+    "feature_names_in_",
+    "n_outputs_",
+    "membership_spread_",
+    "n_iter_",
+    "_single_output",
+    "_input_units",
+)
+
+
+def _constraints_by_output(constraints, n_outputs):
+    """The constraint objects grouped by the output they name: {output: [...]}."""
+    grouped = {}
+    for constraint in constraints or []:
+        output = constraint_output(constraint, n_outputs)
+        grouped.setdefault(output, []).append(constraint)
+    return grouped
 
 
 def _check_finite_result(arrays, X):
@@ -158,15 +180,13 @@ def refit_consequents(estimator, X, y, *, constraints=None, sample_weight=None):
         )
     if sample_weight is not None:
         sample_weight = _check_sample_weight(sample_weight, X, ensure_non_negative=True)
-    refitted = copy.copy(estimator)
-    refitted.constraints = constraints
-    grouped = refitted._constraints_by_output()
-    options = refitted._identification_options()
+    grouped = _constraints_by_output(constraints, estimator.n_outputs_)
+    options = estimator._identification_options()
     input_range = np.stack([X.min(axis=0), X.max(axis=0)])
     models = []
     with single_blas_thread():
         for r, (model, units) in enumerate(
-            zip(estimator.models_, data_units(X, Y), strict=True)
+            zip(estimator.rules_, data_units(X, Y), strict=True)
         ):
             standard = to_standard_units(model, units)
             Z = (X - units.x_mean) / units.x_scale
@@ -190,9 +210,8 @@ def refit_consequents(estimator, X, y, *, constraints=None, sample_weight=None):
                     upper_coef=coefficients_to_data_units(upper, units),
                 )
             )
-    refitted.models_ = models
-    refitted._stack = ModelStack(models)
-    return refitted
+    rules = estimator.rules_.with_coefficients(models)  # the antecedents kept
+    return estimator.with_rules(rules, constraints=constraints)
 
 
 class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
@@ -271,11 +290,15 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
 
     Attributes
     ----------
+    rules_ : RuleSet
+        The fitted model of each output (:class:`Type2FuzzyModel`): centres,
+        covariances and norm matrices of the clusters, the input norms ``Â_l``,
+        ``Δμ_l``, and the lower and upper coefficient vectors ``[a_0, a_1, ...,
+        a_I]`` of every rule (in the units of the data). Wrappers derive new rule
+        sets from it without refitting, and new regressors with
+        :meth:`with_rules`.
     models_ : list of Type2FuzzyModel
-        The fitted model of each output: centres, covariances and norm matrices of
-        the clusters, the input norms ``Â_l``, ``Δμ_l``, and the lower and upper
-        coefficient vectors ``[a_0, a_1, ..., a_I]`` of every rule (in the units of
-        the data). Wrappers copy and edit these without refitting.
+        ``list(rules_.models)``, read-only.
     membership_spread_ : ndarray of shape (n_outputs, n_clusters)
         ``Δμ`` of every rule of every output model.
     n_iter_ : ndarray of shape (n_outputs,)
@@ -442,13 +465,58 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
             for note in notes:  # pointing at the caller of fit
                 warnings.warn(note, UserWarning, stacklevel=3)
         models, n_iter, units = self._fit_models(X, Y, alignment, sample_weight)
-        self.models_ = models
-        self._stack = ModelStack(models)
+        self.rules_ = RuleSet(models)
         self._input_units = (units.x_mean, units.x_scale)
-        self._derivative_stack = None
         self.membership_spread_ = np.array([m.membership_spread for m in models])
         self.n_iter_ = np.array(n_iter)
         return self
+
+    @property
+    def models_(self):
+        """The fitted model of each output, ``list(rules_.models)`` (read-only)."""
+        return list(self.rules_.models)
+
+    def with_rules(self, rules, **params):
+        """A new fitted regressor: these rules, this one's parameters and fit data.
+
+        The one constructor of the regressors that wrappers derive from a fitted
+        one without fitting (re-identified consequents, :func:`refit_consequents`;
+        FMPEC's regulated and scaled T2FMPs). This regressor is not changed.
+
+        Parameters
+        ----------
+        rules : RuleSet
+            One model per output of this regressor, on its inputs.
+        **params : dict
+            Parameters of the new regressor that differ from this one's (the
+            ``constraints`` its rules were identified under, say).
+
+        Returns
+        -------
+        regressor : Type2FuzzyRegressor
+            A clone of this regressor (with ``params`` set) fitted with ``rules_``
+            = ``rules``; ``n_features_in_``, ``feature_names_in_``,
+            ``n_outputs_``, ``membership_spread_``, ``n_iter_`` and the input
+            standardisation are this one's, those of the identification.
+        """
+        check_is_fitted(self)
+        if not isinstance(rules, RuleSet):
+            raise TypeError(f"rules must be a RuleSet, got {type(rules).__name__}.")
+        if rules.n_outputs != self.n_outputs_ or rules.n_inputs != self.n_features_in_:
+            raise ValueError(
+                f"rules has {rules.n_outputs} output model(s) on {rules.n_inputs} "
+                f"input(s); this regressor has {self.n_outputs_} on "
+                f"{self.n_features_in_}."
+            )
+        regressor = clone(self).set_params(**params)
+        for name in _FIT_METADATA:
+            if hasattr(self, name):
+                value = getattr(self, name)
+                if isinstance(value, np.ndarray):
+                    value = value.copy()
+                setattr(regressor, name, value)
+        regressor.rules_ = rules
+        return regressor
 
     def _fit_models(self, X, Y, alignment, sample_weight):
         """The model of every output, identified on standardised data and stated
@@ -494,11 +562,7 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
 
     def _constraints_by_output(self):
         """The constraints grouped by the output they name."""
-        grouped = {}
-        for constraint in self.constraints or []:
-            output = constraint_output(constraint, self.n_outputs_)
-            grouped.setdefault(output, []).append(constraint)
-        return grouped
+        return _constraints_by_output(self.constraints, self.n_outputs_)
 
     def _identification_options(self):
         """The parameters of Eqs. (8)-(14), as the identification takes them."""
@@ -526,7 +590,7 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         check_is_fitted(self)
         X = validate_data(self, X, dtype=np.float64, reset=False)
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            result = self._current_stack().predict(X, return_std)
+            result = self.rules_.predict(X, return_std)
         _check_finite_result(result if return_std else [result], X)
         if self._single_output:
             return (result[0][:, 0], result[1][:, 0]) if return_std else result[:, 0]
@@ -554,44 +618,14 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         check_is_fitted(self)
         X = validate_data(self, X, dtype=np.float64, reset=False)
         order = check_order(order)
-        stack, (mean, scale) = self._standard_input_stack()
+        # Taken on the standardised inputs of the fit, where their terms stay in
+        # float64 whatever the units of the inputs.
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            derivatives = stack.predict_derivatives((X - mean) / scale, order)
-        # d/ds = d/dz / σ: the chain rule through the standardisation.
-        if order > 0:
-            derivatives[1] = derivatives[1] / scale
-        if order > 1:
-            derivatives[2] = derivatives[2] / np.outer(scale, scale)
+            derivatives = self.rules_.predict_derivatives(
+                X, order, input_units=self._input_units
+            )
         _check_finite_result(derivatives, X)
         return derivatives
-
-    def _standard_input_stack(self):
-        """The models on standardised inputs, packed, and ``(mean, scale)``.
-
-        The derivatives are taken there: their terms (``1 / D²`` and the like)
-        would over- or underflow in the units of inputs far from 1 (1e-100 or 1e100
-        s) although the derivatives themselves fit in float64.
-        """
-        units = getattr(self, "_input_units", None)
-        if units is None:  # a model fitted before the standardisation existed
-            n_inputs = self.n_features_in_
-            units = (np.zeros(n_inputs), np.ones(n_inputs))
-        cached = getattr(self, "_derivative_stack", None)
-        models = tuple(self.models_)
-        if cached is None or not (
-            len(cached[0]) == len(models)
-            and all(a is b for a, b in zip(cached[0], models, strict=True))
-        ):
-            stack = ModelStack([inputs_to_standard(m, *units) for m in models])
-            cached = self._derivative_stack = (models, stack)
-        return cached[1], units
-
-    def _current_stack(self):
-        """The packed models (rebuilt if ``models_`` was replaced since fit)."""
-        stack = self._stack
-        if not stack.is_for(self.models_):
-            stack = ModelStack(self.models_)
-        return stack
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()

@@ -37,19 +37,25 @@ import numpy as np
 from sklearn.base import BaseEstimator, MetaEstimatorMixin, RegressorMixin, clone
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from ..fuzzy._model import ModelStack, Type2FuzzyModel
-from ..fuzzy._regressor import Type2FuzzyRegressor, check_order
+from ..fuzzy import RuleSet, Type2FuzzyRegressor
 from ..metrics import modulation_error
-from ..utils import HasMethods, Interval, StrOptions, _fit_context
+from ..utils import (
+    HasMethods,
+    Interval,
+    StrOptions,
+    _fit_context,
+    check_order,
+    constraint_output,
+)
 from ._reference import modulation_reference
 from ._rule_base import AUTO_THRESHOLD_FRACTION, VIA_COEF, centre_spacing
 from ._via_coefficients import DEFAULT_SMOOTHING, modulate_models
 from ._via_points import check_via_points, distinct_via_points
 
 
-def _predict_models(stack, X, return_std, single_output):
+def _predict_rules(rules, X, return_std, single_output):
     """Eqs. (15)-(19) for every output model (one pass of the packed stack)."""
-    result = stack.predict(X, return_std)
+    result = rules.predict(X, return_std)
     if single_output:
         return (result[0][:, 0], result[1][:, 0]) if return_std else result[:, 0]
     return result
@@ -92,8 +98,8 @@ class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
     Parameters
     ----------
     estimator : estimator or None, default=None
-        The primitive: an estimator whose fitted ``models_`` attribute is a list of
-        :class:`~t2fmp_sklearn.fuzzy.Type2FuzzyModel` (one per output), such as
+        The primitive: an estimator whose fitted ``rules_`` attribute is a
+        :class:`~t2fmp_sklearn.fuzzy.RuleSet` (one model per output), such as
         :class:`~t2fmp_sklearn.Type2FuzzyRegressor` (None: its defaults). Cloned and
         fitted by :meth:`fit`; a fitted primitive wrapped in
         :class:`sklearn.frozen.FrozenEstimator` is used as it is.
@@ -150,16 +156,18 @@ class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
     ----------
     estimator_ : estimator
         The fitted primitive (shared, not copied, by :meth:`modulate`).
-    models_ : list of Type2FuzzyModel
+    rules_ : RuleSet
         The modulated model of each output: with ``"smooth"``, the learned rules
         with new coefficients; with crisp via rules, the kept learned rules, then
         one rule per distinct via-point that fixes this output.
+    models_ : list of Type2FuzzyModel
+        ``list(rules_.models)``, read-only.
     via_inputs_ : ndarray of shape (n_via, n_features)
         The via-point inputs applied.
     via_outputs_ : ndarray of shape (n_via, n_outputs)
         The via-point outputs applied (NaN where free).
     via_rules_ : ndarray of shape (n_outputs, n_via) of int
-        Index in ``models_[r]`` of the rule of via-point ``i``; -1 where the output
+        Index in ``rules_[r]`` of the rule of via-point ``i``; -1 where the output
         is free or the via-point has no rule of its own (``"smooth"``).
     nearest_rules_ : ndarray of shape (n_outputs, n_via) of int
         Index of the learned rule nearest to via-point ``i`` (Eq. (20)), whose norm
@@ -306,15 +314,14 @@ class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
 
     def _check_primitive(self, X, y):
         """The primitive exposes one type-2 fuzzy model per output of ``y``."""
-        models = getattr(self.estimator_, "models_", None)
-        if not isinstance(models, list) or not all(
-            isinstance(model, Type2FuzzyModel) for model in models
-        ):
+        rules = getattr(self.estimator_, "rules_", None)
+        if not isinstance(rules, RuleSet):
             raise TypeError(
                 "The estimator must expose its fitted type-2 fuzzy models as "
-                "`models_` (a list of Type2FuzzyModel), as Type2FuzzyRegressor "
-                f"does; got {type(self.estimator_).__name__}."
+                "`rules_` (a RuleSet), as Type2FuzzyRegressor does; got "
+                f"{type(self.estimator_).__name__}."
             )
+        models = rules.models
         n_outputs = 1 if y.ndim == 1 else y.shape[1]
         n_inputs = models[0].centers.shape[1] - 1
         if len(models) != n_outputs or n_inputs != X.shape[1]:
@@ -328,9 +335,8 @@ class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
 
     def _prepare(self, X):
         """What :meth:`modulate` needs of the learned models, computed once."""
-        models = self.estimator_.models_
-        self._learned_stack = ModelStack(models)
-        self._reference = modulation_reference(models, X, stack=self._learned_stack)
+        models = self.estimator_.rules_.models
+        self._reference = modulation_reference(self.estimator_.rules_, X)
         self._inverse_cache = {}  # shared by the modulators that modulate() returns
         self._input_range = np.stack([X.min(axis=0), X.max(axis=0)])
         n_inputs = X.shape[1]
@@ -360,17 +366,7 @@ class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
         """Constraint rows per output: {output: [(via positions, C, d), ...]}."""
         rows = {}
         for constraint in self.via_constraints or []:
-            if not hasattr(constraint, "rows"):
-                raise TypeError(
-                    "via_constraints must be OutputBounds, SlopeBounds or "
-                    f"LinearConstraint objects, got {type(constraint).__name__}."
-                )
-            output = int(constraint.output)
-            if not 0 <= output < self.n_outputs_:
-                raise ValueError(
-                    f"A via constraint names output {output}, but there are "
-                    f"{self.n_outputs_} output(s)."
-                )
+            output = constraint_output(constraint, self.n_outputs_, "via_constraints")
             positions, C, d, _ = constraint.rows(
                 self.n_features_in_, n_via, self._input_range
             )
@@ -414,12 +410,11 @@ class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
             via_inputs, via_outputs, constraint_rows
         )
         thresholds = self._thresholds()
-        models, stack, structure = modulate_models(
-            self.estimator_.models_,
+        rules, structure = modulate_models(
+            self.estimator_.rules_,
             via_sets,
             thresholds=thresholds,
             reference=self._reference,
-            learned_stack=self._learned_stack,
             via_coef=self.via_coef,
             via_width=self.via_width,
             smoothing=self.smoothing,
@@ -435,18 +430,18 @@ class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
             if structure[r] is None:
                 continue
             nearest, replace = structure[r]
-            first_via_rule = models[r].n_rules - len(nearest)
+            first_via_rule = rules[r].n_rules - len(nearest)
             via_rules[r, fixed] = first_via_rule + position
             nearest_rules_[r, fixed] = nearest[position]
             replaced[r, fixed] = np.where(replace, nearest, -1)[position]
-        self.models_ = models
-        self._stack = stack
+        self.rules_ = rules
         self.threshold_ = thresholds
         self.via_inputs_ = via_inputs
         self.via_outputs_ = via_outputs
         self.via_rules_ = via_rules
         self.nearest_rules_ = nearest_rules_
         self.replaced_rules_ = replaced
+        return self
 
     def modulate(self, via_inputs, via_outputs):
         """Apply new via-points to the learned models, without refitting.
@@ -479,17 +474,50 @@ class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
             If a shape disagrees with the training data, an input is not finite, or
             two via-points have the same input and different values.
         """
-        if "models_" not in self.__dict__:  # the real-time path: a cheap check
+        if not hasattr(self, "rules_"):  # the real-time path: a cheap check
             check_is_fitted(self)
         inputs, outputs = check_via_points(
             via_inputs, via_outputs, self.n_features_in_, self.n_outputs_
         )
-        modulated = object.__new__(type(self))
-        modulated.__dict__.update(self.__dict__)
-        modulated.via_inputs = via_inputs
-        modulated.via_outputs = via_outputs
-        modulated._apply(inputs, outputs)
-        return modulated
+        return self._with_learned_state(via_inputs, via_outputs)._apply(
+            inputs, outputs
+        )
+
+    #: The fitted state of the learned primitive, which :meth:`modulate` shares with
+    #: the modulators it returns (:meth:`_with_learned_state`).
+    _LEARNED_STATE = (
+        "estimator_",
+        "n_features_in_",
+        "feature_names_in_",
+        "n_outputs_",
+        "_single_output",
+        "_reference",
+        "_inverse_cache",
+        "_input_range",
+        "_centre_spacing",
+    )
+
+    def _with_learned_state(self, via_inputs, via_outputs):
+        """A new modulator with this one's parameters but the given via-points,
+        sharing the learned state named in :data:`_LEARNED_STATE`.
+
+        The constructor of the modulators that :meth:`modulate` returns: the new
+        one is fitted once :meth:`_apply` has modulated the learned models
+        through its via-points. Nothing of this modulator is changed, and what is
+        shared is never changed after :meth:`fit`.
+        """
+        params = self.get_params(deep=False)
+        params.update(via_inputs=via_inputs, via_outputs=via_outputs)
+        modulator = type(self)(**params)
+        for name in self._LEARNED_STATE:
+            if hasattr(self, name):
+                setattr(modulator, name, getattr(self, name))
+        return modulator
+
+    @property
+    def models_(self):
+        """The modulated model of each output, ``list(rules_.models)`` (read-only)."""
+        return list(self.rules_.models)
 
     def predict(self, X, return_std=False):
         """The modulated trajectory at inputs ``X``, Eqs. (15)-(18) of [1].
@@ -511,7 +539,7 @@ class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
         """
         check_is_fitted(self)
         X = validate_data(self, X, dtype=np.float64, reset=False)
-        return _predict_models(self._stack, X, return_std, self._single_output)
+        return _predict_rules(self.rules_, X, return_std, self._single_output)
 
     def predict_derivatives(self, X, order=2):
         """The modulated trajectory and its derivatives in the inputs, analytically.
@@ -534,7 +562,7 @@ class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
         """
         check_is_fitted(self)
         X = validate_data(self, X, dtype=np.float64, reset=False)
-        return self._stack.predict_derivatives(X, check_order(order))
+        return self.rules_.predict_derivatives(X, check_order(order))
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()

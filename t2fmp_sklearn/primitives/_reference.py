@@ -26,7 +26,8 @@ from typing import NamedTuple
 import numpy as np
 
 from .._fuzzy_math import standardization
-from ..fuzzy._model import ModelStack, curvature_design
+from ..fuzzy import RuleSet
+from ..fuzzy._consequents import curvature_design
 from ._rule_base import centre_spacing
 from ._via_points import reference_inputs, same_input_tolerance
 
@@ -89,12 +90,12 @@ class ModulationReference(NamedTuple):
     grams: np.ndarray
 
 
-def modulation_reference(models, X, n_grid=None, stack=None):
+def modulation_reference(rules, X, n_grid=None):
     """Precompute the :class:`ModulationReference` of learned output models.
 
     Parameters
     ----------
-    models : sequence of Type2FuzzyModel
+    rules : RuleSet or sequence of Type2FuzzyModel
         The learned models (one per output).
     X : ndarray of shape (n_samples, n_inputs)
         Training inputs (they set the range, the standardisation and, for several
@@ -102,14 +103,13 @@ def modulation_reference(models, X, n_grid=None, stack=None):
     n_grid : int, default=None
         Grid points for a single input; None: 100, or 8 per rule of the largest
         model if more.
-    stack : ModelStack, default=None
-        The packed ``models``, if already built.
 
     Returns
     -------
     reference : ModulationReference
     """
-    stack = ModelStack(models) if stack is None else stack
+    rules = rules if isinstance(rules, RuleSet) else RuleSet(rules)
+    models, stack = rules.models, rules.stack
     mean, scale = standardization(X)
     n_inputs = X.shape[1]
     uniform = bool(n_inputs == 1 and np.ptp(X) > 0.0)
@@ -232,7 +232,8 @@ def curvature_rows(
 
     On the evenly spaced grid of one input, by second differences of the value
     rows ``design``; with several inputs, analytically
-    (:func:`~t2fmp_sklearn.fuzzy._model.curvature_design`, one output at a time),
+    (:func:`~t2fmp_sklearn.fuzzy._consequents.curvature_design`, one output at a
+    time),
     against the learned Hessians ``learned_hessians`` (n_grid, n_models, I, I).
 
     Returns
@@ -268,7 +269,7 @@ def _analytic_curvature(model, grid, learned_hessians, reference):
     # From [a_0, a_z] (global standardisation) to [α, β] centred at each rule.
     centres_z = (model.centers[:, :n_inputs] - mean) / scale
     rows[:, :, 1:] -= rows[:, :, :1] * centres_z[None]
-    base = ModelStack([model]).predict_derivatives(grid, order=2)[2][:, 0]
+    base = RuleSet([model]).predict_derivatives(grid, order=2)[2][:, 0]
     change = (learned_hessians - base) * (scale[:, None] * scale[None, :])
     return rows.reshape(len(rows), -1), change.reshape(-1)
 

@@ -35,14 +35,11 @@ from numbers import Real
 
 import numpy as np
 from sklearn.base import RegressorMixin, clone
-from sklearn.frozen import FrozenEstimator
 from sklearn.utils import Bunch
 from sklearn.utils.validation import check_is_fitted, has_fit_parameter, validate_data
 
-from ..fuzzy._model import ModelStack
-from ..fuzzy._regressor import Type2FuzzyRegressor, check_order
-from ..utils import Interval, StrOptions, _BaseComposition, _fit_context
-from ._modulation import TrajectoryModulator
+from ..fuzzy import RuleSet
+from ..utils import Interval, StrOptions, _BaseComposition, _fit_context, check_order
 from ._superposition_math import (
     distance_products,
     priority_derivatives,
@@ -159,13 +156,15 @@ def superpose(candidate_outputs, memberships):
     return np.einsum("nu,uno->no", memberships, candidate_outputs)
 
 
-def _fuzzy_models(candidate):
-    """The fitted output models of a T2FMP or modulator (frozen or not), or None."""
-    if isinstance(candidate, FrozenEstimator):
-        candidate = candidate.estimator
-    if isinstance(candidate, TrajectoryModulator | Type2FuzzyRegressor):
-        return getattr(candidate, "models_", None)
-    return None
+def _fitted_rules(candidate):
+    """The fitted rule set of a candidate (the ``rules_`` protocol), or None.
+
+    A fitted estimator whose ``rules_`` is a :class:`~t2fmp_sklearn.fuzzy.RuleSet`
+    predicts that rule set's reproduction (a T2FMP, a modulator, FMPEC; also
+    behind a ``FrozenEstimator``, which exposes its estimator's attributes).
+    """
+    rules = getattr(candidate, "rules_", None)
+    return rules if isinstance(rules, RuleSet) else None
 
 
 def _distinct_keypoints(inputs, outputs, owners):
@@ -229,7 +228,11 @@ class TrajectorySuperposition(RegressorMixin, _BaseComposition):
         :class:`TrajectoryModulator` instances with different via-points (which
         become the keypoints). Cloned and fitted on the same demonstrations by
         :meth:`fit`; fitted candidates wrapped in
-        :class:`sklearn.frozen.FrozenEstimator` are used as they are.
+        :class:`sklearn.frozen.FrozenEstimator` are used as they are. When every
+        fitted candidate has a ``rules_`` attribute, a
+        :class:`~t2fmp_sklearn.fuzzy.RuleSet` whose reproduction is what it
+        predicts (a T2FMP, a modulator, FMPEC), all of them are reproduced in one
+        pass of their rules; otherwise each candidate's ``predict`` is called.
     keypoints : tuple (inputs, outputs) or None, default=None
         Further keypoints, arrays of shape (n_keypoints, n_features) and
         (n_keypoints, n_outputs) (NaN: output free). They are added to the via-points
@@ -423,7 +426,7 @@ class TrajectorySuperposition(RegressorMixin, _BaseComposition):
         self.estimators_ = fitted
         self.named_estimators_ = Bunch(**dict(zip(names, fitted, strict=True)))
         self._check_candidate_outputs(names, X[:1])
-        self._stack = self._candidate_stack()
+        self._rules = self._candidate_rules()
         self._collect_keypoints()
         extent = np.ptp(y.reshape(len(y), -1), axis=0)
         self.input_scale_ = self._input_scale(X, extent)
@@ -433,9 +436,9 @@ class TrajectorySuperposition(RegressorMixin, _BaseComposition):
     def _check_candidate_outputs(self, names, X):
         """Every candidate predicts the outputs of ``y``, one column per output."""
         for name, candidate in zip(names, self.estimators_, strict=True):
-            models = _fuzzy_models(candidate)
-            if models is not None:
-                n_outputs = len(models)
+            rules = _fitted_rules(candidate)
+            if rules is not None:
+                n_outputs = rules.n_outputs
             else:
                 prediction = np.asarray(candidate.predict(X))
                 n_outputs = 1 if prediction.ndim == 1 else prediction.shape[1]
@@ -502,35 +505,24 @@ class TrajectorySuperposition(RegressorMixin, _BaseComposition):
             return 1.0
         return float(output_norm / input_norm)
 
-    def _all_models(self):
-        """The output models of every candidate in order, or None if one has none."""
-        models = []
-        for candidate in self.estimators_:
-            own = _fuzzy_models(candidate)
-            if own is None or len(own) != self.n_outputs_:
-                return None
-            models.extend(own)
-        return models
-
-    def _candidate_stack(self):
-        """One packed stack of all candidates' models, when all are fuzzy models."""
-        models = self._all_models()
-        return None if models is None else ModelStack(models)
+    def _candidate_rules(self):
+        """The rule sets of every candidate as one, or None if one has none."""
+        rules = [_fitted_rules(candidate) for candidate in self.estimators_]
+        if any(r is None or r.n_outputs != self.n_outputs_ for r in rules):
+            return None
+        return RuleSet.concatenate(rules)
 
     def _candidate_outputs(self, X):
         """Predictions of every candidate, ``(n_candidates, n_samples, n_outputs)``.
 
-        When every candidate is a fitted T2FMP or modulator, all their output models
-        are reproduced in one pass of the packed stack built at fit (``X`` is
-        validated once, here, instead of once per candidate).
+        When every candidate has fitted rules (``rules_``, a RuleSet: a T2FMP, a
+        modulator), all their output models are reproduced in one pass of the rule
+        set concatenated at fit (``X`` is validated once, here, instead of once
+        per candidate).
         """
         n_candidates = len(self.estimators_)
-        models = self._all_models()
-        if models is not None:
-            stack = self._stack
-            if stack is None or not stack.is_for(models):
-                stack = ModelStack(models)
-            outputs = stack.predict(X).reshape(X.shape[0], n_candidates, -1)
+        if self._rules is not None:
+            outputs = self._rules.predict(X).reshape(X.shape[0], n_candidates, -1)
             return outputs.transpose(1, 0, 2)
         outputs = np.empty((n_candidates, X.shape[0], self.n_outputs_))
         for u, candidate in enumerate(self.estimators_):
@@ -646,12 +638,8 @@ class TrajectorySuperposition(RegressorMixin, _BaseComposition):
     def _candidate_derivatives(self, X, order):
         """The candidates' outputs and derivatives, ``(U, n, O, ...)`` each."""
         U, O = len(self.estimators_), self.n_outputs_
-        models = self._all_models()
-        if models is not None:
-            stack = self._stack
-            if stack is None or not stack.is_for(models):
-                stack = ModelStack(models)
-            parts = stack.predict_derivatives(X, order)
+        if self._rules is not None:
+            parts = self._rules.predict_derivatives(X, order)
             return [
                 np.moveaxis(part.reshape((X.shape[0], U, O) + part.shape[2:]), 1, 0)
                 for part in parts

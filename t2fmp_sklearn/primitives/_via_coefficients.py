@@ -28,7 +28,7 @@ References
 
 import numpy as np
 
-from ..fuzzy._model import ModelStack
+from ..fuzzy import RuleSet
 from ._reference import (
     anchor_diagonal,
     centred_to_data,
@@ -75,7 +75,7 @@ def _learned_inverse(reference, smoothing, cache):
 
 
 def _changes_of_learned_rules(
-    models, via_sets, reference, learned_stack, smoothing, cache=None
+    models, via_sets, reference, learned, smoothing, cache=None
 ):
     """``"smooth"``: coefficient changes of the learned rules through the via-points.
 
@@ -92,7 +92,7 @@ def _changes_of_learned_rules(
     """
     fixed = [r for r, via in enumerate(via_sets) if via is not None]
     all_via = np.concatenate([via_sets[r][0] for r in fixed])
-    weights, outputs = weights_and_outputs(learned_stack, all_via)
+    weights, outputs = weights_and_outputs(learned.stack, all_via)
     counts = np.array([len(via_sets[r][1]) for r in fixed])
     V = counts.max()
     # Row of each output's k-th via-point among all via inputs (padded).
@@ -137,12 +137,11 @@ def _changes_of_learned_rules(
 
 
 def modulate_models(
-    models,
+    learned,
     via_sets,
     *,
     thresholds,
     reference,
-    learned_stack,
     via_coef="smooth",
     via_width=1.0,
     smoothing=DEFAULT_SMOOTHING,
@@ -154,7 +153,7 @@ def modulate_models(
 
     Parameters
     ----------
-    models : list of Type2FuzzyModel
+    learned : RuleSet
         The learned model of each output.
     via_sets : list of (ndarray, ndarray) or None
         Per output, the distinct via-point inputs (n_via, n_inputs) and values
@@ -163,8 +162,6 @@ def modulate_models(
         ``ζ`` of Eq. (21) per output.
     reference : ModulationReference
         Of the learned models (:func:`modulation_reference`).
-    learned_stack : ModelStack
-        The learned models packed.
     via_coef : str, default="smooth"
         One of :data:`VIA_COEF`.
     via_width : float, default=1.0
@@ -183,17 +180,16 @@ def modulate_models(
 
     Returns
     -------
-    modulated : list of Type2FuzzyModel
+    modulated : RuleSet
         The model of each output (the learned object itself where free).
-    stack : ModelStack
-        ``modulated`` packed.
     structure : list of (ndarray, ndarray) or None
         Per output whose via-points have rules of their own (appended last, in the
         order of ``via_sets``), the nearest rule of each via-point (Eq. (20)) and
         whether it was replaced (Eq. (21)); None for the other outputs.
     """
+    models = learned.models
     if all(via is None for via in via_sets):
-        return list(models), learned_stack, [None] * len(models)
+        return learned, [None] * len(models)
     options = {
         "thresholds": thresholds,
         "via_coef": via_coef,
@@ -204,9 +200,9 @@ def modulate_models(
     if via_coef != "smooth" or constraint_rows:
         if via_coef == "smooth":
             options["via_coef"] = "global"
-        return with_via_rules(models, via_sets, options, reference, learned_stack)
+        return with_via_rules(models, via_sets, options, reference, learned)
     changes = _changes_of_learned_rules(
-        models, via_sets, reference, learned_stack, smoothing, cache
+        models, via_sets, reference, learned, smoothing, cache
     )
     modulated = list(models)
     for r, change in changes.items():
@@ -216,15 +212,11 @@ def modulate_models(
         )
     rest = [None if r in changes else via for r, via in enumerate(via_sets)]
     if all(via is None for via in rest):
-        return (
-            modulated,
-            learned_stack.with_coefficients(modulated),
-            [None] * len(models),
-        )
+        return learned.with_coefficients(modulated), [None] * len(models)
     # Via-points closer together than the learned rules resolve: Eqs. (20)-(21)
     # give them crisp rules of their own, as "global".
     options["via_coef"] = "global"
-    return with_via_rules(modulated, rest, options, reference, learned_stack)
+    return with_via_rules(modulated, rest, options, reference, learned)
 
 
 def modulate_model(
@@ -305,20 +297,17 @@ def modulate_model(
     >>> predict_model(model, np.array([[0.5]])).round(12)
     array([2.])
     """
-    stack = ModelStack([model])
+    learned = RuleSet([model])
     n_inputs = via_inputs.shape[1]
     if reference is None:
         reference = modulation_reference(
-            [model],
-            np.concatenate([model.centers[:, :n_inputs], via_inputs]),
-            stack=stack,
+            learned, np.concatenate([model.centers[:, :n_inputs], via_inputs])
         )
-    modulated, _, structure = modulate_models(
-        [model],
+    modulated, structure = modulate_models(
+        learned,
         [(via_inputs, via_values)],
         thresholds=np.array([threshold]),
         reference=reference,
-        learned_stack=stack,
         via_coef=via_coef,
         via_width=via_width,
         smoothing=smoothing,

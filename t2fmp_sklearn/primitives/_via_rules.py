@@ -28,8 +28,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..fuzzy import RuleSet
+from ..fuzzy._consequents import cholesky_objective
 from ..fuzzy._constraints import reduce_rows, solve_constrained_lsq
-from ..fuzzy._model import ModelStack, cholesky_objective
 from ._reference import (
     ANCHOR,
     anchor_diagonal,
@@ -49,7 +50,7 @@ CLOSED_FORMS = ("tangent", "nearest", "min_norm")
 _MAX_GRID_FACTOR = 4
 
 
-def _reference_points(reference, via_inputs, learned_stack):
+def _reference_points(reference, via_inputs, learned):
     """The reference inputs, the grid extended to reach the via inputs.
 
     Returns
@@ -68,10 +69,10 @@ def _reference_points(reference, via_inputs, learned_stack):
     n = len(inputs)
     n_new = int(np.ceil((n - 1) * (new_high - new_low) / (high - low))) + 1
     grid = np.linspace(new_low, new_high, min(n_new, _MAX_GRID_FACTOR * n))[:, None]
-    return grid, learned_stack.predict(grid)
+    return grid, learned.predict(grid)
 
 
-def _learned_gradients(reference, via_inputs, learned_stack, exact):
+def _learned_gradients(reference, via_inputs, learned, exact):
     """The learned output's gradient at the via inputs, (n_via, n_models, n_inputs).
 
     Analytic when ``exact`` (the ``"tangent"`` solution) or for several inputs;
@@ -79,7 +80,7 @@ def _learned_gradients(reference, via_inputs, learned_stack, exact):
     which re-estimate them, or the anchor of ``"min_divergence"``).
     """
     if exact or not reference.uniform:
-        return learned_stack.predict_derivatives(via_inputs, order=1)[1]
+        return learned.predict_derivatives(via_inputs, order=1)[1]
     grid = reference.inputs[:, 0]
     columns = reference.gradients[:, :, 0].T
     return np.stack(
@@ -261,25 +262,26 @@ def _updated_models(modulated, structures, fixed, x, reference):
     return modulated
 
 
-def with_via_rules(models, via_sets, options, reference, learned_stack):
+def with_via_rules(models, via_sets, options, reference, learned):
     """Algorithm 2 with a crisp rule per via-point, for every output at once.
 
     Parameters
     ----------
-    models : list of Type2FuzzyModel
-        The model of each output.
+    models : sequence of Type2FuzzyModel
+        The model of each output to modulate (the learned one, or the learned
+        rules with changed coefficients).
     via_sets : list of (ndarray, ndarray) or None
         Per output, distinct via inputs and values; None leaves it as it is.
     options : dict
         ``thresholds``, ``via_coef``, ``via_width``, ``constraint_rows``
         (``{output: [(via positions, C, d), ...]}``), ``solver_options``.
     reference : ModulationReference
-    learned_stack : ModelStack
+    learned : RuleSet
+        The learned models (the reference trajectory).
 
     Returns
     -------
-    modulated : list of Type2FuzzyModel
-    stack : ModelStack
+    modulated : RuleSet
     structure : list of (ndarray, ndarray) or None
         Per modulated output, the nearest rule of each via-point (Eq. (20)) and
         whether it was replaced (Eq. (21)).
@@ -293,7 +295,7 @@ def with_via_rules(models, via_sets, options, reference, learned_stack):
         r: np.arange(a, b)
         for r, a, b in zip(fixed, starts[:-1], starts[1:], strict=True)
     }
-    gradients = _learned_gradients(reference, all_via, learned_stack, how == "tangent")
+    gradients = _learned_gradients(reference, all_via, learned, how == "tangent")
     structures = _structures(
         models,
         [None if v is None else (*v, rows[r]) for r, v in enumerate(via_sets)],
@@ -306,12 +308,12 @@ def with_via_rules(models, via_sets, options, reference, learned_stack):
     modulated = [
         m if s is None else s.model for m, s in zip(models, structures, strict=True)
     ]
-    stack = ModelStack(modulated)
+    rules = RuleSet(modulated)
     summary = [None if s is None else (s.nearest, s.replace) for s in structures]
     if how in CLOSED_FORMS and not constraint_rows:
-        return modulated, stack, summary
-    grid, learned = _reference_points(reference, all_via, learned_stack)
-    evaluation = (*weights_and_outputs(stack, grid), learned, grid)
+        return rules, summary
+    grid, outputs = _reference_points(reference, all_via, learned)
+    evaluation = (*weights_and_outputs(rules.stack, grid), outputs, grid)
     batch = _objectives(structures, fixed, evaluation, reference, how)
     x = np.zeros(batch.free.shape)
     plain = [k for k, r in enumerate(fixed) if r not in constraint_rows]
@@ -329,4 +331,4 @@ def with_via_rules(models, via_sets, options, reference, learned_stack):
                 r,
             )
     modulated = _updated_models(modulated, structures, fixed, x, reference)
-    return modulated, stack.with_coefficients(modulated), summary
+    return rules.with_coefficients(modulated), summary

@@ -20,8 +20,7 @@ from t2fmp_sklearn.environment import (
 from t2fmp_sklearn.environment._planes import _plane_normal
 from t2fmp_sklearn.environment._reidentification import _supporting_rows
 from t2fmp_sklearn.environment._shape import _scaled_regressor
-from t2fmp_sklearn.fuzzy import refit_consequents
-from t2fmp_sklearn.fuzzy._model import type2_weights
+from t2fmp_sklearn.fuzzy import refit_consequents, type2_weights
 
 # Smallest distance to the clean cloud, in scene units (obstacles of size 0.3 to
 # 1.4): the boundary Γ = 1 (gain 2) lies about a tenth of a cluster's size away
@@ -187,6 +186,12 @@ def test_result_is_collision_free_by_gamma_and_by_clearance(
     assert fmpec.converged_ and fmpec.n_iter_ >= 1
     regulated = fmpec.predict(fmpec.evaluation_inputs_)
     np.testing.assert_array_equal(regulated, fmpec.trajectory_)
+    # The regulated rules, a new rule set: the original T2FMP keeps its own.
+    assert fmpec.rules_ is fmpec.estimator_.rules_
+    assert fmpec.rules_ is not fmpec.original_estimator_.rules_
+    np.testing.assert_array_equal(
+        fmpec.rules_.predict(fmpec.evaluation_inputs_), regulated
+    )
     scores = env.score_samples(regulated)
     np.testing.assert_allclose(scores, fmpec.scores_)
     # min_score_ is a certified lower bound of Γ along the whole path.

@@ -20,7 +20,7 @@ from t2fmp_sklearn.fuzzy import (
     demonstration_alignment,
     type2_weights,
 )
-from t2fmp_sklearn.fuzzy._model import global_design
+from t2fmp_sklearn.fuzzy._consequents import global_design
 from t2fmp_sklearn.metrics import get_scorer, trajectory_error
 
 

@@ -8,13 +8,13 @@ from t2fmp_sklearn.datasets import make_letter_demos
 from t2fmp_sklearn.fuzzy import (
     INTERVALS,
     PAPER_PARAMETERS,
+    ModelStack,
     Type2FuzzyModel,
     interval_memberships,
     membership_softening,
     predict_model,
 )
 from t2fmp_sklearn.fuzzy._intervals import smooth_max0, undamped_bounds
-from t2fmp_sklearn.fuzzy._model import ModelStack
 from t2fmp_sklearn.metrics import refinement_test
 
 
@@ -258,15 +258,15 @@ def test_paper_parameters_give_eqs_9_and_15_as_printed(letter):
 
 def test_curvature_design_is_the_hessian_of_the_output():
     """H_lo a̲ + H_up ā (standardised coefficients) is the analytic Hessian."""
-    from t2fmp_sklearn.fuzzy._identification import _input_transform
-    from t2fmp_sklearn.fuzzy._model import curvature_design
+    from t2fmp_sklearn.fuzzy._consequents import curvature_design
+    from t2fmp_sklearn.fuzzy._units import input_transform
 
     rng = np.random.default_rng(8)
     model = _random_model(rng, 5, 2, 0.2, "proportional", softening=np.full(5, 0.1))
     grid = rng.normal(size=(20, 2))
     mean, scale = np.array([0.3, -0.2]), np.array([2.0, 0.5])
     lower_design, upper_design = curvature_design(model, grid, mean, scale)
-    inverse = np.linalg.inv(_input_transform(mean, scale))
+    inverse = np.linalg.inv(input_transform(mean, scale))
     lower = (model.lower_coef @ inverse.T).ravel()
     upper = (model.upper_coef @ inverse.T).ravel()
     hessian = (lower_design @ lower + upper_design @ upper).reshape(20, 2, 2)

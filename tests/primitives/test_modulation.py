@@ -1,6 +1,5 @@
 """Tests of TrajectoryModulator: Algorithm 2 (Eqs. 20-22), pass-through, smoothness."""
 
-import copy
 import pickle
 
 import numpy as np
@@ -62,8 +61,9 @@ def grid(letter):
 
 
 def _with(fitted, **params):
-    """A shallow copy of the shared fitted modulator with other parameters."""
-    return copy.copy(fitted).set_params(**params)
+    """A new fitted modulator like the shared one, with other parameters (which
+    apply from its next modulate)."""
+    return fitted.modulate(fitted.via_inputs_, fitted.via_outputs_).set_params(**params)
 
 
 def _extent(fitted, grid):
@@ -742,7 +742,7 @@ def test_fit_rejects_a_primitive_without_fuzzy_models(letter):
     from sklearn.linear_model import LinearRegression
 
     X, y, _ = letter
-    with pytest.raises(TypeError, match="models_"):
+    with pytest.raises(TypeError, match="rules_"):
         TrajectoryModulator(LinearRegression()).fit(X, y)
 
 

@@ -388,6 +388,40 @@ class _Line(RegressorMixin, BaseEstimator):
         return result
 
 
+class _RulesOnly(RegressorMixin, BaseEstimator):
+    """A candidate of a class the superposition does not know, with fitted rules:
+    its predict must not be needed."""
+
+    def __init__(self, source=None):
+        self.source = source
+
+    def fit(self, X, y):
+        self.rules_ = self.source.rules_
+        self.n_features_in_ = X.shape[1]
+        return self
+
+    def predict(self, X):
+        raise AssertionError("a candidate with rules_ is reproduced from its rules")
+
+
+def test_candidates_with_rules_are_reproduced_in_one_pass(learned, letter):
+    X, y, _ = letter
+    keyed = _candidates(learned, [1.0], [[2.0, -2.0]])
+    own = _RulesOnly(FrozenEstimator(learned))  # clone keeps a frozen source
+    by_rules = TrajectorySuperposition(keyed + [("own", own)])
+    by_class = TrajectorySuperposition(keyed + [("own", FrozenEstimator(learned))])
+    points = np.linspace(0.1, 1.9, 13)[:, None]
+    np.testing.assert_array_equal(
+        by_rules.fit(X, y).predict(points), by_class.fit(X, y).predict(points)
+    )
+    for a, b in zip(
+        by_rules.predict_derivatives(points),
+        by_class.predict_derivatives(points),
+        strict=True,
+    ):
+        np.testing.assert_array_equal(a, b)
+
+
 def test_derivatives_of_candidates_that_are_not_fuzzy_models(learned, letter):
     X, y, _ = letter
     candidates = _candidates(learned, [1.0], [[2.0, -2.0]]) + [

@@ -1,0 +1,362 @@
+"""The rules of several output models packed for one vectorised reproduction.
+
+:class:`ModelStack` lays out the rules of all models as arrays of shape
+``(n_models, n_rules_max, ...)``, so that the reproduction of Eqs. (15)-(19) of [1]
+(and its derivatives, :mod:`~t2fmp_sklearn.fuzzy._derivatives`) is a handful of
+array operations whatever the number of models. Like the modules it rests on
+(:mod:`~t2fmp_sklearn.fuzzy._intervals`, :mod:`~t2fmp_sklearn.fuzzy._derivatives`
+and :mod:`t2fmp_sklearn._fuzzy_math`), it needs NumPy alone, so that an evaluator
+of fitted models can run without scikit-learn, SciPy or cvxpy.
+
+References
+----------
+.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
+   Imitation Learning", IEEE Transactions on Robotics.
+"""
+
+import numpy as np
+
+from .._fuzzy_math import block_memberships, norm_factors
+from ._derivatives import output_derivatives, weight_derivatives
+from ._intervals import INTERVALS, LOWER_FLOOR, undamped_bounds
+
+#: The arrays of a stack that depend on the antecedents only (shared by the stacks
+#: of models that differ in their coefficients).
+_ANTECEDENT_ARRAYS = (
+    "n_inputs",
+    "shape",
+    "real",
+    "softening",
+    "any_softening",
+    "factors_t",
+    "input_norms",
+    "projection",
+    "offsets",
+    "spread",
+    "signed_spread",
+    "variance",
+    "pinned",
+    "any_pinned",
+    "exponent",
+    "_kind_groups",
+)
+
+
+def _batches(n_samples, rows):
+    """Slices of at most ``rows`` consecutive samples."""
+    starts = range(0, n_samples, rows)
+    return [slice(start, min(start + rows, n_samples)) for start in starts]
+
+
+class ModelStack:
+    """The models of several outputs packed for one vectorised reproduction pass.
+
+    The rules of all models are laid out as arrays of shape
+    ``(n_models, n_rules_max, ...)``; models with fewer rules are padded with rules
+    at infinite distance (zero membership, zero coefficients), so that every sum
+    over a model's rules is a sum over one axis. Everything that does not depend on
+    the query (the whitening of the input norms, the stacked coefficients) is
+    computed once here.
+
+    Parameters
+    ----------
+    models : sequence of Type2FuzzyModel
+        Models with the same number of inputs.
+    antecedents : ModelStack or None, default=None
+        A stack of models with the same antecedents (the same rules, other
+        coefficients), whose packed antecedent arrays are shared instead of being
+        computed again; see :meth:`with_coefficients`.
+    """
+
+    #: Rule-sample elements per block of samples, so that temporaries stay in cache.
+    block_elements = 1 << 15
+
+    def __init__(self, models, *, antecedents=None):
+        self.models = tuple(models)
+        if antecedents is None:
+            self._pack_antecedents()
+        else:
+            antecedents._check_same_rules(self.models)
+            for name in _ANTECEDENT_ARRAYS:
+                setattr(self, name, getattr(antecedents, name))
+        # The lower and upper coefficients, transposed: (2, n_models, p, n_rules_max).
+        coef = np.zeros((2, self.shape[0], self.n_inputs + 1, self.shape[1]))
+        for r, model in enumerate(self.models):
+            coef[0, r, :, : model.n_rules] = model.lower_coef.T
+            coef[1, r, :, : model.n_rules] = model.upper_coef.T
+        self.coef_t = coef
+
+    def _pack_antecedents(self):
+        """The arrays of :data:`_ANTECEDENT_ARRAYS`, padded to the largest model."""
+        n_inputs = self.models[0].input_norms.shape[1]
+        n_rules = max(m.n_rules for m in self.models)
+        self.n_inputs = n_inputs
+        self.shape = (len(self.models), n_rules)
+        # Every per-rule field side by side in one table per model, padded to
+        # n_rules rows: a handful of array operations whatever the number of models.
+        # Columns: real, centre (I), norm (I·I), Δμ, f, pinned, δ.
+        width = 1 + n_inputs + n_inputs**2 + 4
+        table = np.zeros(self.shape + (width,))
+        table[:, :, 1 + n_inputs : 1 + n_inputs + n_inputs**2] = np.eye(
+            n_inputs
+        ).ravel()
+        for r, m in enumerate(self.models):
+            table[r, : m.n_rules] = np.column_stack(
+                [
+                    np.ones(m.n_rules),
+                    m.centers[:, :n_inputs],
+                    m.input_norms.reshape(m.n_rules, -1),
+                    m.membership_spread,
+                    m.covariances[:, -1, -1],
+                    m.pinned,
+                    np.zeros(m.n_rules) if m.softening is None else m.softening,
+                ]
+            )
+        columns = np.cumsum([0, 1, n_inputs, n_inputs**2, 1, 1, 1, 1])
+        real, centers, norms, spread, variance, pinned, soft = (
+            table[:, :, a:b] for a, b in zip(columns[:-1], columns[1:], strict=True)
+        )
+        real = real[:, :, 0] > 0.0
+        factors = norm_factors(norms.reshape(self.shape + (n_inputs, n_inputs)))
+        transposed = factors.transpose(0, 1, 3, 2)  # rows: whitened axes
+        offsets = np.einsum("rlij,rlj->rli", transposed, centers)
+        transposed = np.where(real[:, :, None, None], transposed, 0.0)
+        offsets[~real] = np.inf  # 0 · x - inf: padding rules are infinitely far
+        self.real = real
+        self.softening = np.where(real, soft[:, :, 0], 0.0)[:, :, None]
+        self.any_softening = bool(np.any(self.softening > 0.0))
+        self.factors_t = transposed
+        self.input_norms = np.where(
+            real[:, :, None, None],
+            norms.reshape(self.shape + (n_inputs, n_inputs)),
+            0.0,
+        )
+        self.projection = transposed.reshape(-1, n_inputs)
+        self.offsets = offsets.reshape(-1, 1)
+        self.spread = spread
+        # The signed spreads of the lower and upper memberships, stacked on a
+        # leading axis of two (as the coefficients): one operation for both.
+        self.signed_spread = np.stack([-spread, spread])
+        self.variance = np.maximum(variance, 0.0)
+        self.pinned = pinned
+        self.any_pinned = bool(pinned.any())
+        exponents = np.array([1.0 / (m.fuzzifier - 1.0) for m in self.models])
+        self.exponent = (
+            float(exponents[0])
+            if np.all(exponents == exponents[0])
+            else exponents[:, None, None]
+        )
+        kinds = np.array([m.interval for m in self.models])
+        unknown = set(kinds.tolist()) - set(INTERVALS)
+        if unknown:
+            raise ValueError(
+                f"Unknown interval construction(s) {sorted(unknown)}; expected one "
+                f"of {list(INTERVALS)}."
+            )
+        self._kind_groups = tuple(
+            (kind, np.flatnonzero(kinds == kind)) for kind in dict.fromkeys(kinds)
+        )
+
+    def _check_same_rules(self, models):
+        """Raise unless ``models`` have the rules of this stack's, one for one."""
+        if len(models) != len(self.models) or any(
+            new.n_rules != old.n_rules
+            for new, old in zip(models, self.models, strict=True)
+        ):
+            raise ValueError(
+                "The antecedents of a stack are shared only by models with the same "
+                "rules (one model per model of the stack, as many rules each)."
+            )
+
+    def kind_groups(self):
+        """``(interval construction, indices of its models)`` pairs."""
+        return self._kind_groups
+
+    def with_coefficients(self, models):
+        """This stack for models that differ from its own in their coefficients only.
+
+        Everything that depends on the antecedents (the whitened norms, the spreads,
+        the softening) is shared, so that re-estimating the consequents on fixed
+        antecedents (trajectory modulation) does not pack the rules again.
+
+        Parameters
+        ----------
+        models : sequence of Type2FuzzyModel
+            One per model of this stack, with the same antecedents (not checked
+            beyond the number of rules) and new ``lower_coef`` and ``upper_coef``.
+
+        Returns
+        -------
+        stack : ModelStack
+        """
+        return ModelStack(models, antecedents=self)
+
+    def memberships(self, X):
+        """Type-1 memberships (Eq. (15)) of each model's rules.
+
+        Returns
+        -------
+        memberships : ndarray of shape (n_models, n_rules_max, n_samples)
+        """
+        whitened = self.projection @ X.T
+        whitened -= self.offsets
+        whitened *= whitened
+        distances = whitened.reshape(*self.shape, self.n_inputs, -1)
+        distances = distances[:, :, 0] if self.n_inputs == 1 else distances.sum(axis=2)
+        if self.any_softening:
+            distances += self.softening
+        return block_memberships(distances, self.exponent)
+
+    def intervals(self, X):
+        """Memberships, interval memberships and their sums (Eqs. (15), (16), (18)).
+
+        Each model's interval construction, with the damping near pinned rules
+        (:func:`~t2fmp_sklearn.fuzzy.interval_memberships`). Where every lower
+        membership of a model is zero, the lower term of Eq. (18) would be 0/0; the
+        lower memberships carry a floor ``LOWER_FLOOR · μ`` (1e-12 of the type-1
+        memberships), so that the lower term tends to the type-1 blend there.
+
+        Returns
+        -------
+        memberships : ndarray of shape (n_models, n_rules_max, n_samples)
+        bounds : ndarray of shape (2, n_models, n_rules_max, n_samples)
+            The lower (``bounds[0]``) and upper (``bounds[1]``) memberships.
+        totals : ndarray of shape (2, n_models, 1, n_samples)
+            Their sums over the rules of each model.
+        """
+        memberships = self.memberships(X)
+        damping = 1.0
+        if self.any_pinned:
+            pinned = np.sum(memberships * self.pinned, axis=1, keepdims=True)
+            damping = np.clip(1.0 - pinned, 0.0, 1.0)
+        if len(self._kind_groups) == 1:
+            bounds = self._bounds(
+                self._kind_groups[0][0],
+                memberships,
+                damping,
+                self.spread,
+                self.signed_spread,
+            )
+        else:
+            bounds = np.empty((2,) + memberships.shape)
+            for kind, models in self._kind_groups:
+                bounds[:, models] = self._bounds(
+                    kind,
+                    memberships[models],
+                    damping if np.ndim(damping) == 0 else damping[models],
+                    self.spread[models],
+                    self.signed_spread[:, models],
+                )
+        return memberships, bounds, bounds.sum(axis=2, keepdims=True)
+
+    @staticmethod
+    def _bounds(kind, memberships, damping, spread, signed_spread):
+        """Lower and upper memberships of one construction, shape (2, ...)."""
+        if kind == "clip":
+            # max(0, μ - cΔμ) and min(1, μ + cΔμ) at once: μ - cΔμ <= 1, μ + cΔμ >= 0.
+            bounds = memberships + signed_spread * damping
+            np.clip(bounds, 0.0, 1.0, out=bounds)
+            # A floor of LOWER_FLOOR · μ keeps the lower term of Eq. (18) defined
+            # where every μ_l <= Δμ_l and continuous across that region's border.
+            np.maximum(bounds[0], LOWER_FLOOR * memberships, out=bounds[0])
+            return bounds
+        if kind == "proportional" and not np.ndim(damping):
+            # [(1 - Δμ) μ, (1 - Δμ) μ + Δμ] in place: the hot path of predict.
+            bounds = np.empty((2,) + memberships.shape)
+            np.multiply(memberships, 1.0 - spread, out=bounds[1])
+            np.multiply(memberships, LOWER_FLOOR, out=bounds[0])
+            bounds[0] += bounds[1]
+            bounds[1] += spread
+            return bounds
+        bounds = undamped_bounds(memberships, spread, kind)
+        if np.ndim(damping):  # (1 - c) μ + c b_0, exact where c = 1
+            bounds *= damping
+            bounds += (1.0 - damping) * memberships
+        bounds[0] += LOWER_FLOOR * memberships
+        return bounds
+
+    def weight_derivatives(self, X, order=2):
+        """Normalised interval weights of Eq. (18) and their input derivatives.
+
+        See :func:`~t2fmp_sklearn.fuzzy._derivatives.weight_derivatives`.
+        """
+        return weight_derivatives(self, X, order)
+
+    def predict_derivatives(self, X, order=2):
+        """Outputs of all models and their derivatives in the inputs, analytic.
+
+        Parameters
+        ----------
+        X : ndarray of shape (n_samples, n_inputs)
+        order : {0, 1, 2}, default=2
+
+        Returns
+        -------
+        derivatives : list of ndarray
+            ``Y`` of shape (n_samples, n_models), then ``dY`` of shape (n_samples,
+            n_models, n_inputs) and ``d2Y`` of shape (n_samples, n_models, n_inputs,
+            n_inputs), up to ``order``.
+        """
+        n_samples = X.shape[0]
+        rows = max(
+            64,
+            self.block_elements
+            // (
+                int(np.prod(self.shape))
+                * (1 + self.n_inputs * (order > 0) + self.n_inputs**2 * (order > 1))
+            ),
+        )
+        if n_samples <= rows:
+            return output_derivatives(self, X, order)
+        blocks = [
+            output_derivatives(self, X[b], order) for b in _batches(n_samples, rows)
+        ]
+        return [np.concatenate([blk[i] for blk in blocks]) for i in range(order + 1)]
+
+    def predict(self, X, return_std=False):
+        """Outputs of all models, Eqs. (15)-(18), and the band of Eq. (19).
+
+        Parameters
+        ----------
+        X : ndarray of shape (n_samples, n_inputs)
+        return_std : bool, default=False
+
+        Returns
+        -------
+        y : ndarray of shape (n_samples, n_models)
+        std : ndarray of shape (n_samples, n_models), only if ``return_std``
+        """
+        n_samples = X.shape[0]
+        rows_per_block = self.block_rows()
+        if n_samples <= rows_per_block:  # one block of small products
+            return self._predict_block(X, return_std)
+        y = np.empty((n_samples, self.shape[0]))
+        std = np.empty_like(y) if return_std else None
+        for rows in _batches(n_samples, rows_per_block):
+            block = self._predict_block(X[rows], return_std)
+            if return_std:
+                y[rows], std[rows] = block
+            else:
+                y[rows] = block
+        return (y, std) if return_std else y
+
+    def block_rows(self):
+        """Samples per block of :meth:`predict`: beyond one block, many small
+        matrix products (which a multi-threaded BLAS runs slower than one thread)."""
+        return max(256, self.block_elements // int(np.prod(self.shape)))
+
+    def _predict_block(self, X, return_std):
+        """:meth:`predict` on one block of samples."""
+        memberships, bounds, totals = self.intervals(X)
+        regressors = np.empty((self.n_inputs + 1, X.shape[0]))
+        regressors[0] = 1.0
+        regressors[1:] = X.T
+        # Σ_l w_l (a_l · [1; s]) = (Σ_l w_l a_l) · [1; s]: contract the weights with
+        # the coefficients (Eq. (17)) before the regressors, a smaller product.
+        blended = np.matmul(self.coef_t, bounds)  # (2, n_models, n_inputs + 1, n)
+        blended *= regressors
+        y = (blended.sum(axis=2) / totals[:, :, 0]).sum(axis=0).T  # Eq. (18)
+        y *= 0.5
+        if not return_std:
+            return y
+        return y, np.sqrt(np.sum(memberships * self.variance, axis=1)).T
