@@ -1,6 +1,11 @@
 """Trajectory metrics: the paper's Et, St, Em, smoothness as executed, scorers."""
 
-from ._scorers import get_scorer, smoothness_scorer, trajectory_error_scorer
+from ._scorers import (
+    get_scorer,
+    modulation_error_scorer,
+    smoothness_scorer,
+    trajectory_error_scorer,
+)
 from ._smoothness import (
     finite_derivatives,
     largest_acceleration_step,
@@ -25,6 +30,7 @@ __all__ = [
     "largest_acceleration_step",
     "largest_velocity_step",
     "modulation_error",
+    "modulation_error_scorer",
     "refinement_test",
     "rms_acceleration",
     "rms_jerk",

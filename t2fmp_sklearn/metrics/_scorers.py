@@ -1,8 +1,8 @@
-"""Scikit-learn scorers for the trajectory metrics Et and St.
+"""Scikit-learn scorers for the trajectory metrics Et, St and Em.
 
 The scorers follow scikit-learn's convention that greater is better: they return
 minus the error, so :class:`~sklearn.model_selection.GridSearchCV` maximising the
-score minimises Et or St. Split demonstration data with a group splitter
+score minimises Et, St or Em. Split demonstration data with a group splitter
 (:class:`~sklearn.model_selection.LeaveOneGroupOut`) so that every test fold holds
 whole demonstrations.
 """
@@ -12,7 +12,7 @@ import copy
 from sklearn.metrics import get_scorer as _sklearn_get_scorer
 from sklearn.metrics import make_scorer
 
-from ._trajectory import smoothness, trajectory_error
+from ._trajectory import modulation_error, smoothness, trajectory_error
 
 
 def _prediction_smoothness(y_true, y_pred):
@@ -95,3 +95,66 @@ def get_scorer(scoring):
     if isinstance(scoring, str) and scoring in _SCORERS:
         return copy.deepcopy(_SCORERS[scoring])
     return _sklearn_get_scorer(scoring)
+
+
+def _final_modulator(estimator, X):
+    """The modulator at the end of ``estimator`` and ``X`` transformed up to it.
+
+    A modulator is recognised by what the score needs of it: its fitted primitive
+    (``estimator_``) and its via-points (``via_inputs_``).
+    """
+    if hasattr(estimator, "steps"):
+        X = estimator[:-1].transform(X)
+        estimator = estimator[-1]
+    if not (hasattr(estimator, "estimator_") and hasattr(estimator, "via_inputs_")):
+        raise TypeError(
+            "modulation_error_scorer needs a TrajectoryModulator (or a Pipeline "
+            f"ending in one), got {type(estimator).__name__}."
+        )
+    return estimator, X
+
+
+def modulation_error_scorer(estimator, X, y=None):
+    """Minus Em between the modulated and the learned trajectory at ``X``.
+
+    ``-(1/K) Σ_k ‖oξ(k) - mξ(k)‖`` with ``oξ`` the prediction of the fitted primitive
+    (``estimator_``) and ``mξ`` the modulator's (section 10 of [1]): greater is
+    better, so :class:`~sklearn.model_selection.GridSearchCV` with this scorer finds
+    the settings that modulate through the via-points with the least change to the
+    learned trajectory. ``y`` is not used (the via-points are met by construction).
+
+    Parameters
+    ----------
+    estimator : TrajectoryModulator or Pipeline ending in one
+        Fitted.
+    X : array-like of shape (n_samples, n_features)
+        Inputs at which both trajectories are compared.
+    y : ignored
+
+    Returns
+    -------
+    score : float
+        ``-Em``, at most 0.
+
+    References
+    ----------
+    .. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives
+       for Imitation Learning", IEEE Transactions on Robotics.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from t2fmp_sklearn import Type2FuzzyRegressor
+    >>> from t2fmp_sklearn.metrics import modulation_error_scorer
+    >>> from t2fmp_sklearn.primitives import TrajectoryModulator
+    >>> t = np.linspace(0, 1, 50)[:, None]
+    >>> t2fmp = Type2FuzzyRegressor(4, membership_spread=0.05, random_state=0)
+    >>> modulator = TrajectoryModulator(t2fmp, via_inputs=[[0.5]],
+    ...                                 via_outputs=[[2.0]])
+    >>> score = modulation_error_scorer(modulator.fit(t, np.sin(3 * t[:, 0])), t)
+    >>> bool(score < 0)
+    True
+    """
+    modulator, X = _final_modulator(estimator, X)
+    original = modulator.estimator_.predict(X)
+    return -modulation_error(original, modulator.predict(X))

@@ -10,7 +10,8 @@ References
    Imitation Learning", IEEE Transactions on Robotics.
 """
 
-from ._modulation import TrajectoryModulator, modulation_error_scorer
+from ..metrics import modulation_error_scorer
+from ._modulation import TrajectoryModulator
 from ._reference import ModulationReference, modulation_reference
 from ._rule_base import (
     AUTO_THRESHOLD_FRACTION,

@@ -38,7 +38,6 @@ from sklearn.base import BaseEstimator, MetaEstimatorMixin, RegressorMixin, clon
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from ..fuzzy import RuleSet, Type2FuzzyRegressor
-from ..metrics import modulation_error
 from ..utils import (
     HasMethods,
     Interval,
@@ -568,57 +567,3 @@ class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
         tags = super().__sklearn_tags__()
         tags.target_tags.multi_output = True
         return tags
-
-
-def _final_modulator(estimator, X):
-    """The modulator at the end of ``estimator`` and ``X`` transformed up to it."""
-    if hasattr(estimator, "steps"):
-        X = estimator[:-1].transform(X)
-        estimator = estimator[-1]
-    if not isinstance(estimator, TrajectoryModulator):
-        raise TypeError(
-            "modulation_error_scorer needs a TrajectoryModulator (or a Pipeline "
-            f"ending in one), got {type(estimator).__name__}."
-        )
-    return estimator, X
-
-
-def modulation_error_scorer(estimator, X, y=None):
-    """Minus Em between the modulated and the learned trajectory at ``X``.
-
-    ``-(1/K) Σ_k ‖oξ(k) - mξ(k)‖`` with ``oξ`` the prediction of the fitted primitive
-    (``estimator_``) and ``mξ`` the modulator's (section 10 of [1]): greater is
-    better, so :class:`~sklearn.model_selection.GridSearchCV` with this scorer finds
-    the settings that modulate through the via-points with the least change to the
-    learned trajectory. ``y`` is not used (the via-points are met by construction).
-
-    Parameters
-    ----------
-    estimator : TrajectoryModulator or Pipeline ending in one
-        Fitted.
-    X : array-like of shape (n_samples, n_features)
-        Inputs at which both trajectories are compared.
-    y : ignored
-
-    Returns
-    -------
-    score : float
-        ``-Em``, at most 0.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from t2fmp_sklearn import Type2FuzzyRegressor
-    >>> from t2fmp_sklearn.primitives import (
-    ...     TrajectoryModulator, modulation_error_scorer)
-    >>> t = np.linspace(0, 1, 50)[:, None]
-    >>> t2fmp = Type2FuzzyRegressor(4, membership_spread=0.05, random_state=0)
-    >>> modulator = TrajectoryModulator(t2fmp, via_inputs=[[0.5]],
-    ...                                 via_outputs=[[2.0]])
-    >>> score = modulation_error_scorer(modulator.fit(t, np.sin(3 * t[:, 0])), t)
-    >>> bool(score < 0)
-    True
-    """
-    modulator, X = _final_modulator(estimator, X)
-    original = modulator.estimator_.predict(X)
-    return -modulation_error(original, modulator.predict(X))

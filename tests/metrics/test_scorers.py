@@ -139,3 +139,11 @@ def test_get_scorer_returns_fresh_copies_and_falls_back_to_sklearn():
     assert get_scorer(trajectory_error_scorer) is trajectory_error_scorer
     with pytest.raises(ValueError, match="not a valid scoring value"):
         get_scorer("neg_no_such_metric")
+
+
+def test_modulation_error_scorer_lives_in_metrics():
+    from t2fmp_sklearn import metrics, primitives
+
+    assert primitives.modulation_error_scorer is metrics.modulation_error_scorer
+    with pytest.raises(TypeError, match="TrajectoryModulator"):
+        metrics.modulation_error_scorer(object(), np.zeros((2, 1)))
