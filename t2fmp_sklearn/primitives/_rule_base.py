@@ -19,7 +19,7 @@ via-point (:mod:`~t2fmp_sklearn.primitives._via_rules`).
 import numpy as np
 from scipy.spatial.distance import cdist
 
-from ..fuzzy._model import Type2FuzzyModel
+from ..fuzzy import Type2FuzzyModel
 
 #: The solutions of the under-determined Eq. (22) (``via_coef``), the default first.
 VIA_COEF = ("smooth", "global", "min_divergence", "tangent", "nearest", "min_norm")

@@ -1,0 +1,141 @@
+"""The structure of the package: dependencies, module sizes, no copy-and-mutate."""
+
+import ast
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import t2fmp_sklearn
+from t2fmp_sklearn.fuzzy import Type2FuzzyModel, predict_model
+
+PACKAGE = Path(t2fmp_sklearn.__file__).parent
+MODULES = sorted(PACKAGE.rglob("*.py"))
+
+#: Shared by every subpackage, and so importable from any of them.
+SHARED = {"utils", "_fuzzy_math"}
+
+#: Longest module, in lines.
+MAX_LINES = 800
+#: The KMP baseline (its maths and its estimator in one module) may not grow.
+LONGER = {"baselines/_kmp.py": 1070}
+
+
+def _name(path):
+    return path.relative_to(PACKAGE).as_posix()
+
+
+def _relative_imports(path):
+    """``(target module parts, imported names)`` of every relative import."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    here = list(path.relative_to(PACKAGE).parts[:-1])
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.level:
+            base = here[: len(here) - (node.level - 1)]
+            target = base + (node.module.split(".") if node.module else [])
+            yield target, [alias.name for alias in node.names]
+
+
+@pytest.mark.parametrize("path", MODULES, ids=_name)
+def test_no_private_helper_crosses_subpackages(path):
+    own = path.relative_to(PACKAGE).parts[0]
+    for target, names in _relative_imports(path):
+        if not target or target[0] in SHARED or target[0] == own:
+            continue
+        private = [name for name in names if name.startswith("_")]
+        assert not private, f"{_name(path)} imports {private} from {target}"
+
+
+@pytest.mark.parametrize("path", MODULES, ids=_name)
+def test_modules_stay_short(path):
+    n_lines = len(path.read_text(encoding="utf-8").splitlines())
+    assert n_lines <= LONGER.get(_name(path), MAX_LINES)
+
+
+def _copy_and_mutate(tree):
+    """Calls of ``copy.copy`` and ``object.__new__``, and uses of ``__dict__``."""
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute) and node.attr == "__dict__":
+            yield "__dict__"
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute):
+            owner = node.func.value
+            if isinstance(owner, ast.Name) and (owner.id, node.func.attr) in {
+                ("copy", "copy"),
+                ("object", "__new__"),
+            }:
+                yield f"{owner.id}.{node.func.attr}"
+
+
+@pytest.mark.parametrize("path", MODULES, ids=_name)
+def test_fitted_estimators_are_built_not_copied_and_mutated(path):
+    found = list(_copy_and_mutate(ast.parse(path.read_text(encoding="utf-8"))))
+    assert not found, f"{_name(path)} uses {found}"
+
+
+# The packed reproduction loaded on its own, with the libraries beyond NumPy made
+# unimportable; it prints the reproduction of the model given as JSON.
+_NUMPY_ONLY = """
+import importlib.abc, json, sys, types
+
+class Refuse(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] in {"sklearn", "scipy", "cvxpy", "pandas",
+                                  "threadpoolctl"}:
+            raise ImportError(name + " imported by the packed reproduction")
+
+sys.meta_path.insert(0, Refuse())
+root = sys.argv[1]
+for name, folder in (("t2fmp_sklearn", root), ("t2fmp_sklearn.fuzzy", root + "/fuzzy")):
+    package = types.ModuleType(name)  # the package without its __init__
+    package.__path__ = [folder]
+    sys.modules[name] = package
+
+import numpy as np
+from t2fmp_sklearn.fuzzy._model import Type2FuzzyModel, predict_model
+from t2fmp_sklearn.fuzzy._stack import ModelStack
+
+fields = json.loads(sys.stdin.read())
+model = Type2FuzzyModel(**{
+    k: np.asarray(v) if isinstance(v, list) else v for k, v in fields.items()
+})
+X = np.linspace(-1.0, 2.0, 7)[:, None]
+derivatives = ModelStack([model]).predict_derivatives(X, order=2)
+print(json.dumps([predict_model(model, X).tolist(), derivatives[2].tolist()]))
+"""
+
+
+def test_packed_reproduction_needs_numpy_alone():
+    rng = np.random.default_rng(0)
+    n_rules = 4
+    model = Type2FuzzyModel(
+        centers=np.c_[np.linspace(0.0, 1.0, n_rules), rng.normal(size=n_rules)],
+        covariances=np.tile(np.diag([0.05, 0.2]), (n_rules, 1, 1)),
+        norm_matrices=np.tile(np.diag([2.0, 0.5]), (n_rules, 1, 1)),
+        input_norms=np.full((n_rules, 1, 1), 2.0),
+        membership_spread=np.full(n_rules, 0.1),
+        lower_coef=rng.normal(size=(n_rules, 2)),
+        upper_coef=rng.normal(size=(n_rules, 2)) + 0.5,
+        pinned=np.zeros(n_rules, dtype=bool),
+        fuzzifier=2.0,
+        interval="proportional",
+        softening=np.full(n_rules, 0.05),
+    )
+    fields = {
+        k: v.tolist() if isinstance(v, np.ndarray) else v
+        for k, v in model._asdict().items()
+    }
+    result = subprocess.run(
+        [sys.executable, "-c", _NUMPY_ONLY, str(PACKAGE)],
+        input=json.dumps(fields),
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert result.returncode == 0, result.stderr
+    values, hessians = json.loads(result.stdout)
+    X = np.linspace(-1.0, 2.0, 7)[:, None]
+    np.testing.assert_allclose(values, predict_model(model, X), rtol=1e-12)
+    assert np.all(np.isfinite(hessians))
