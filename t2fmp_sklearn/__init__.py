@@ -1,4 +1,9 @@
-"""Type-2 Fuzzy Model-based Movement Primitives (T2FMP) as scikit-learn estimators."""
+"""Type-2 Fuzzy Model-based Movement Primitives (T2FMP) as scikit-learn estimators.
+
+Equations, algorithms and sections are numbered as in the paper, D. Sun, Q. Liao,
+A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for Imitation Learning",
+IEEE Transactions on Robotics.
+"""
 
 from .cluster import GKClustering
 from .environment import FMPEC, EnvironmentClassifier

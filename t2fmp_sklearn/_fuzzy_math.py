@@ -1,6 +1,6 @@
 """Fuzzy-clustering mathematics shared by the clustering, the models and the classifier.
 
-The Gustafson-Kessel (G-K) clustering of Eqs. (4)-(7) of [1]
+The Gustafson-Kessel (G-K) clustering of Eqs. (4)-(7)
 (:mod:`t2fmp_sklearn.cluster`), the reproduction of the type-2 fuzzy model
 (Eq. (15), :mod:`t2fmp_sklearn.fuzzy`) and the environment classifier
 (Eqs. (26)-(29), :mod:`t2fmp_sklearn.environment`) rest on the same operations,
@@ -9,7 +9,7 @@ implemented here once, vectorised over samples and clusters, with NumPy alone:
 - the standardisation of the data and the check that its units are representable;
 - squared norm-induced distances ``D[k, l] = (x_k - c_l)ᵀ A_l (x_k - c_l)``;
 - fuzzy memberships from distances, Eq. (5);
-- fuzzy covariance matrices, Eq. (7), and their regularisation [2];
+- fuzzy covariance matrices, Eq. (7), and their regularisation [1];
 - norm-inducing matrices, Eq. (6).
 
 Notation: ``n`` samples of dimension ``d``, ``L`` clusters, fuzzifier ``m > 1``.
@@ -27,9 +27,7 @@ likewise the weighted moments that give every centre and covariance are one prod
 
 References
 ----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
-.. [2] R. Babuška, P. J. van der Veen, U. Kaymak, "Improved covariance estimation for
+.. [1] R. Babuška, P. J. van der Veen, U. Kaymak, "Improved covariance estimation for
    Gustafson-Kessel clustering", FUZZ-IEEE 2002.
 """
 
@@ -229,7 +227,7 @@ def squared_norm_distances(X, centers, norm_matrices):
     """Squared distances induced by one norm matrix per cluster.
 
     ``D[k, l] = (x_k - c_l)ᵀ A_l (x_k - c_l)``, the distance of Eqs. (4), (15) and (28)
-    of [1].
+   .
 
     Parameters
     ----------
@@ -324,7 +322,7 @@ def whitened_distances(X, centers, factors):
 
 
 def fuzzy_memberships(distances, fuzzifier):
-    """Fuzzy memberships from squared distances, Eq. (5) of [1].
+    """Fuzzy memberships from squared distances, Eq. (5).
 
     ``μ_l = 1 / Σ_j (D_l / D_j)^(1/(m-1))``; a point at distance zero of one cluster has
     membership one there and zero elsewhere, and a point at distance zero of several
@@ -398,7 +396,7 @@ def block_memberships(distances, exponent):
 
 
 def fuzzy_covariances(X, centers, weights):
-    """Fuzzy covariance matrices, Eq. (7) of [1].
+    """Fuzzy covariance matrices, Eq. (7).
 
     ``F_l = Σ_k w_kl (x_k - c_l)(x_k - c_l)ᵀ / Σ_k w_kl`` with ``w_kl = μ_kl^m`` (times
     the sample weights, if any).
@@ -437,7 +435,7 @@ def fuzzy_covariances(X, centers, weights):
 def regularize_covariances(
     covariances, *, reference_covariance=None, blend=0.0, max_condition=1e15
 ):
-    """Regularised covariances of Babuška, van der Veen and Kaymak [2].
+    """Regularised covariances of Babuška, van der Veen and Kaymak [1].
 
     Two steps: (1) blend each ``F_l`` with a scaled identity,
     ``F ← (1 - γ) F + γ det(F0)^(1/d) I`` where ``F0`` is the covariance of the whole
@@ -522,7 +520,7 @@ def reference_scale(reference_covariance, max_condition=1e15):
 
 
 def norm_inducing_matrices(eigenvalues, eigenvectors, cluster_volume=1.0):
-    """Norm-inducing matrices of Eq. (6) of [1] from eigen-decomposed covariances.
+    """Norm-inducing matrices of Eq. (6) from eigen-decomposed covariances.
 
     ``A_l = (ρ_l det F_l)^(1/d) F_l^(-1)``, computed as ``V diag(g / λ) Vᵀ`` with
     ``g = exp((log ρ + Σ log λ) / d)``, which never overflows. The exponent is ``1/d``
@@ -568,14 +566,8 @@ def _norm_spectrum(eigenvalues, cluster_volume):
 def norm_factors_from_eigen(eigenvalues, eigenvectors, cluster_volume=1.0):
     """Factors ``W_l = V diag(sqrt(g / λ))`` with ``W_l W_lᵀ = A_l`` of Eq. (6).
 
-    Parameters
-    ----------
-    eigenvalues : ndarray of shape (n_clusters, n_features)
-        Positive eigenvalues of the covariances.
-    eigenvectors : ndarray of shape (n_clusters, n_features, n_features)
-        Matching eigenvectors (columns).
-    cluster_volume : float or ndarray of shape (n_clusters,), default=1.0
-        The volumes ``ρ_l``.
+    The parameters are those of :func:`norm_inducing_matrices`, of which this is
+    the square root that whitens the distances (:func:`whitened_distances`).
 
     Returns
     -------

@@ -1,6 +1,6 @@
-"""Gustafson-Kessel fuzzy clustering, Eqs. (4)-(7) of [1].
+"""Gustafson-Kessel fuzzy clustering, Eqs. (4)-(7).
 
-G-K clustering [2] is fuzzy c-means with one adaptive norm per cluster: each cluster
+G-K clustering [1] is fuzzy c-means with one adaptive norm per cluster: each cluster
 ``l`` measures distances with ``A_l = (ρ_l det F_l)^(1/d) F_l^(-1)``, so clusters take
 the ellipsoidal shape of the data they hold at a fixed volume ``ρ_l``. It is the
 antecedent identification of the T2FMP (one clustering per output dimension) and the
@@ -14,13 +14,11 @@ satisfy Eq. (6) exactly.
 
 References
 ----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
-.. [2] D. E. Gustafson, W. C. Kessel, "Fuzzy clustering with a fuzzy covariance
+.. [1] D. E. Gustafson, W. C. Kessel, "Fuzzy clustering with a fuzzy covariance
    matrix", IEEE CDC 1978.
-.. [3] R. Babuška, P. J. van der Veen, U. Kaymak, "Improved covariance estimation for
+.. [2] R. Babuška, P. J. van der Veen, U. Kaymak, "Improved covariance estimation for
    Gustafson-Kessel clustering", FUZZ-IEEE 2002.
-.. [4] R. Varadhan, C. Roland, "Simple and globally convergent methods for
+.. [3] R. Varadhan, C. Roland, "Simple and globally convergent methods for
    accelerating the convergence of any EM algorithm", Scandinavian Journal of
    Statistics 35(2), 2008.
 """
@@ -187,7 +185,7 @@ def _training_distances(centers, norm_matrices, eigenvalues, eigenvectors, ctx):
 def _evaluate(theta, ctx):
     """One G-K iteration from the parameters ``theta`` = (centres, covariances).
 
-    Regularises the covariances [3], forms the norm matrices (Eq. (6)), the
+    Regularises the covariances [2], forms the norm matrices (Eq. (6)), the
     memberships (Eq. (5)) and the objective ``J`` (Eq. (4)) at ``theta``, and the
     parameters of the next iteration (centre update and Eq. (7)).
     """
@@ -214,7 +212,7 @@ _STEP_GROWTH = 4.0
 
 
 def _alternating_optimization(theta, ctx, max_iter, tol, accelerate):
-    """The G-K loop, optionally accelerated by SQUAREM [4].
+    """The G-K loop, optionally accelerated by SQUAREM [3].
 
     Plain G-K is a fixed-point iteration ``θ ← G(θ)`` that decreases ``J`` at every
     step (block coordinate descent). Each SQUAREM cycle takes two plain steps, then
@@ -223,7 +221,7 @@ def _alternating_optimization(theta, ctx, max_iter, tol, accelerate):
     decreases ``J`` below the second plain step; otherwise it continues from the plain
     step. The step length is bounded by a maximum that grows by 4 while it is
     reached and accepted and shrinks by 4 after a rejection (as the reference
-    implementation of [4]). Convergence is tested on two consecutive plain steps:
+    implementation of [3]). Convergence is tested on two consecutive plain steps:
     the largest membership change is below ``tol``. The evaluated state of lowest
     ``J`` is returned, so that stopping at ``max_iter`` evaluations never returns a
     worse partition than an earlier stop would have.
@@ -285,26 +283,103 @@ def _alternating_optimization(theta, ctx, max_iter, tol, accelerate):
     return best, n_iter, converged
 
 
-def gustafson_kessel(
-    X,
-    n_clusters=8,
-    *,
-    fuzzifier=2.0,
-    max_iter=300,
-    tol=1e-4,
-    init="k-means++",
-    n_init=1,
-    cluster_volume=1.0,
-    covariance_blend=0.0,
-    max_condition=1e15,
-    accelerate=True,
-    sample_weight=None,
-    random_state=None,
-):
-    """Gustafson-Kessel fuzzy clustering of ``X``, Eqs. (4)-(7) of [1].
+def _standard_context(Z, config, sample_weight):
+    """The :class:`_Context` of standardised data ``Z`` for a configuration."""
+    reference = np.atleast_2d(
+        np.cov(Z, rowvar=False, aweights=sample_weight, bias=True)
+    )
+    volume = np.asarray(config.cluster_volume, dtype=float)
+    return _Context(
+        features=quadratic_features(Z),
+        points=Z,
+        n_features=Z.shape[1],
+        sample_weight=sample_weight,
+        fuzzifier=float(config.fuzzifier),
+        volume=np.broadcast_to(volume, (config.n_clusters,)),
+        reference_scale=reference_scale(reference, config.max_condition),
+        blend=float(config.covariance_blend),
+        max_condition=float(config.max_condition),
+    )
 
-    The function behind :class:`GKClustering`, for estimators that cluster internally
-    without input validation (the caller guarantees finite 2-D float input).
+
+def _in_data_units(state, mean, scale):
+    """A partition of the standardised data stated in the units of the data.
+
+    ``F = S F_z S`` and ``A = det(S)^(2/d) S^-1 A_z S^-1``, so that Eq. (6) holds for
+    the reported matrices; distances scale by ``det(S)^(2/d)``.
+    """
+    unit_gain = np.exp(2.0 * np.mean(np.log(scale)))
+    return (
+        mean + state.centers * scale,
+        state.covariances * np.outer(scale, scale),
+        state.norm_matrices * (unit_gain / np.outer(scale, scale)),
+        state.objective * unit_gain,
+    )
+
+
+def _partition(X, config, sample_weight, random_state):
+    """:func:`gustafson_kessel` of ``X`` with the parameters of ``config``.
+
+    Parameters
+    ----------
+    X : ndarray of shape (n_samples, n_features)
+    config : GKClustering
+        The parameters (not validated here).
+    sample_weight : ndarray of shape (n_samples,) or None
+    random_state : int, RandomState instance or None
+
+    Returns
+    -------
+    result : GKResult
+    """
+    random_state = check_random_state(random_state)
+    mean, scale = standardization(X, sample_weight)
+    check_representable(scale, "X")
+    Z = (X - mean) / scale
+    ctx = _standard_context(Z, config, sample_weight)
+    init, n_init = config.init, config.n_init
+    if not isinstance(init, str):
+        init = np.asarray(init, dtype=float)
+        if not np.all(np.isfinite(init)):
+            raise ValueError("init centres must be finite.")
+        init, n_init = (init - mean) / scale, 1
+    best = None
+    with single_blas_thread():
+        for _ in range(n_init):
+            start = _initial_memberships(
+                Z, config.n_clusters, ctx.fuzzifier, init, sample_weight, random_state
+            )
+            theta = _moments(_weights(start, ctx), ctx)
+            run = _alternating_optimization(
+                theta, ctx, config.max_iter, config.tol, config.accelerate
+            )
+            if best is None or run[0].objective < best[0].objective:
+                best = run
+    state, n_iter, converged = best
+    # A canonical order (lexicographic in the centres' coordinates, so by time for a
+    # time input) makes the result independent of the seeding's cluster order.
+    order = np.lexsort(state.centers.T[::-1])
+    state = _State(*(field[order] for field in state[:4]), state.objective)
+    centers, covariances, norm_matrices, objective = _in_data_units(state, mean, scale)
+    return GKResult(
+        centers=centers,
+        covariances=covariances,
+        norm_matrices=norm_matrices,
+        memberships=np.ascontiguousarray(state.memberships.T),
+        objective=objective,
+        n_iter=n_iter,
+        converged=converged,
+    )
+
+
+def gustafson_kessel(
+    X, n_clusters=8, *, sample_weight=None, random_state=None, **params
+):
+    """Gustafson-Kessel fuzzy clustering of ``X``, Eqs. (4)-(7).
+
+    The clustering of :class:`GKClustering` as a function of arrays: the parameters
+    are validated, the data are not (finite 2-D float input), no warning is given
+    and nothing is kept.
 
     Parameters
     ----------
@@ -312,31 +387,14 @@ def gustafson_kessel(
         Finite data, ``n_samples >= n_clusters``.
     n_clusters : int, default=8
         Number of clusters ``L``.
-    fuzzifier : float, default=2.0
-        ``m > 1`` of Eq. (4).
-    max_iter : int, default=300
-        Iteration limit of each run.
-    tol : float, default=1e-4
-        A run stops when no membership changes by more than ``tol``.
-    init : {"k-means++", "random"} or ndarray of shape (n_clusters, n_features), \
-            default="k-means++"
-        Starting centres: scikit-learn's k-means++ seeding on the standardised data,
-        random memberships, or given centres (in the units of ``X``).
-    n_init : int, default=1
-        Number of runs from different seeds; the partition of lowest ``J`` is kept.
-    cluster_volume : float or ndarray of shape (n_clusters,), default=1.0
-        The volumes ``ρ_l`` (``det A_l``) of Eq. (6) (1 in [1]).
-    covariance_blend : float, default=0.0
-        Weight ``γ`` of the scaled identity blended into each covariance [3].
-    max_condition : float, default=1e15
-        Condition-number limit ``β`` of each covariance [3].
-    accelerate : bool, default=True
-        Accelerate the alternating optimisation with SQUAREM [4] (same fixed points,
-        about half the iterations); ``False`` runs the plain G-K iteration of [2].
     sample_weight : ndarray of shape (n_samples,), default=None
         Non-negative weights of the samples in Eqs. (4) and (7).
     random_state : int, RandomState instance or None, default=None
         Seeds the initialisation.
+    **params : dict
+        The other parameters of :class:`GKClustering` (``fuzzifier``, ``max_iter``,
+        ``tol``, ``init``, ``n_init``, ``cluster_volume``, ``covariance_blend``,
+        ``max_condition``, ``accelerate``), with its defaults.
 
     Returns
     -------
@@ -345,67 +403,19 @@ def gustafson_kessel(
         objective ``J``, the iteration count and the convergence flag of the best run.
         Clusters are ordered lexicographically by their centres (by the first
         feature, then the second, ...).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from t2fmp_sklearn.cluster import gustafson_kessel
+    >>> X = np.r_[np.zeros((20, 2)), np.ones((20, 2))] + 0.01 * np.arange(40)[:, None]
+    >>> result = gustafson_kessel(X, 2, random_state=0)
+    >>> result.memberships.sum(axis=1)[:3], result.converged
+    (array([1., 1., 1.]), True)
     """
-    random_state = check_random_state(random_state)
-    n_features = X.shape[1]
-    mean, scale = standardization(X, sample_weight)
-    check_representable(scale, "X")
-    Z = (X - mean) / scale
-    reference = np.atleast_2d(
-        np.cov(Z, rowvar=False, aweights=sample_weight, bias=True)
-    )
-    ctx = _Context(
-        features=quadratic_features(Z),
-        points=Z,
-        n_features=n_features,
-        sample_weight=sample_weight,
-        fuzzifier=float(fuzzifier),
-        volume=np.broadcast_to(np.asarray(cluster_volume, dtype=float), (n_clusters,)),
-        reference_scale=reference_scale(reference, max_condition),
-        blend=float(covariance_blend),
-        max_condition=float(max_condition),
-    )
-    if not isinstance(init, str):
-        init = np.asarray(init, dtype=float)
-        if not np.all(np.isfinite(init)):
-            raise ValueError("init centres must be finite.")
-        init = (init - mean) / scale
-        n_init = 1
-
-    best = None
-    with single_blas_thread():
-        for _ in range(n_init):
-            start = _initial_memberships(
-                Z, n_clusters, fuzzifier, init, sample_weight, random_state
-            )
-            theta = _moments(_weights(start, ctx), ctx)
-            run = _alternating_optimization(theta, ctx, max_iter, tol, accelerate)
-            if best is None or run[0].objective < best[0].objective:
-                best = run
-
-    state, n_iter, converged = best
-    # A canonical order (lexicographic in the centres' coordinates, so by time for a
-    # time input) makes the result independent of the seeding's cluster order.
-    order = np.lexsort(state.centers.T[::-1])
-    state = _State(
-        state.centers[order],
-        state.covariances[order],
-        state.norm_matrices[order],
-        state.memberships[order],
-        state.objective,
-    )
-    # Back to the original units: F = S F_z S and A = det(S)^(2/d) S^-1 A_z S^-1, so
-    # that Eq. (6) holds for the reported matrices; distances scale by det(S)^(2/d).
-    unit_gain = np.exp(2.0 * np.mean(np.log(scale)))
-    return GKResult(
-        centers=mean + state.centers * scale,
-        covariances=state.covariances * np.outer(scale, scale),
-        norm_matrices=state.norm_matrices * (unit_gain / np.outer(scale, scale)),
-        memberships=np.ascontiguousarray(state.memberships.T),
-        objective=state.objective * unit_gain,
-        n_iter=n_iter,
-        converged=converged,
-    )
+    config = GKClustering(n_clusters, **params)
+    config._validate_params()
+    return _partition(X, config, sample_weight, random_state)
 
 
 class GKClustering(
@@ -418,6 +428,11 @@ class GKClustering(
     norm-inducing matrices ``A_l = (ρ det F_l)^(1/d) F_l^(-1)`` (Eq. (6)). Covariances
     are regularised as in [3] (condition-number limit, optional blend with a scaled
     identity), so flat, collinear or duplicated data give finite results.
+
+    It is also the ``clusterer`` of :class:`~t2fmp_sklearn.Type2FuzzyRegressor`
+    and :class:`~t2fmp_sklearn.environment.EnvironmentClassifier`: they set its
+    ``n_clusters`` and ``random_state`` and run it on their own data, so that every
+    G-K parameter, its default and its check are stated here once.
 
     Parameters
     ----------
@@ -624,7 +639,7 @@ class GKClustering(
     def _cluster(self, X, sample_weight=None, random_state=None, *, subject=None):
         """The G-K partition of validated data with this configuration.
 
-        Runs :func:`gustafson_kessel` with every parameter of this estimator
+        Runs the alternating optimisation with every parameter of this estimator
         (``random_state`` given, not the parameter's) without validating them or
         the data, and gives the ``ConvergenceWarning`` of a run that stopped at
         ``max_iter``. This estimator is not changed.
@@ -645,21 +660,7 @@ class GKClustering(
         -------
         result : GKResult
         """
-        result = gustafson_kessel(
-            X,
-            self.n_clusters,
-            fuzzifier=self.fuzzifier,
-            max_iter=self.max_iter,
-            tol=self.tol,
-            init=self.init,
-            n_init=self.n_init,
-            cluster_volume=self.cluster_volume,
-            covariance_blend=self.covariance_blend,
-            max_condition=self.max_condition,
-            accelerate=self.accelerate,
-            sample_weight=sample_weight,
-            random_state=random_state,
-        )
+        result = _partition(X, self, sample_weight, random_state)
         if not result.converged:
             what = "GKClustering" if subject is None else f"The clustering of {subject}"
             warnings.warn(

@@ -1,6 +1,6 @@
 """A certified collision check of a trajectory between its evaluation points.
 
-The classifier of Eq. (29) of [1] is checked point-wise at the evaluation inputs
+The classifier of Eq. (29) of the paper is checked point-wise at the evaluation inputs
 ``s(k)``, which says nothing of the path between them: a thin wall crossed between
 two inputs, or a disc entered by the chord of a coarse sampling, is not seen. This
 module certifies whole segments instead.
@@ -32,11 +32,6 @@ bisected *in the input*: the trajectory is evaluated at the middle input, so the
 polyline converges to the curve (and the tube shrinks four times per halving).
 Bisection stops on every branch when the bound certifies it, when a point in
 collision is found, or at a depth limit (then the segment is not certified).
-
-References
-----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
 """
 
 from typing import NamedTuple

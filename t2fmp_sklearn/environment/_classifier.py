@@ -1,4 +1,4 @@
-"""Fuzzy cluster-based environment classification, Eqs. (26)-(29) of [1].
+"""Fuzzy cluster-based environment classification, Eqs. (26)-(29).
 
 A point cloud ``P = {p_j}`` (a depth scan, an occupancy map) is clustered by
 Gustafson-Kessel clustering into ``N_E`` clusters with centres ``e_i`` and
@@ -11,7 +11,7 @@ cloud is the dispersion index ``η² = J(P) / N_P`` (Eq. (27)). A position is in
 collision area when its loss is small compared with the cloud's own:
 
     ``Γ(p) = J(p) / (λ η²)``: ``< 1`` collision, ``= 1`` boundary, ``> 1`` free
-    (Eq. (29)), with the gain ``λ`` (2 in [1]) enlarging the collision area.
+    (Eq. (29)), with the gain ``λ`` (2 in the paper) enlarging the collision area.
 
 With the memberships of Eq. (5) the loss has the closed form
 ``J(p) = (Σ_i D_i^(-1/(m-1)))^(-(m-1))`` with ``D_i = ‖p - e_i‖²_{A_i}`` (a power
@@ -20,9 +20,7 @@ it needs no membership array and is exactly zero on a centre.
 
 References
 ----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
-.. [2] R. Babuška, P. J. van der Veen, U. Kaymak, "Improved covariance estimation for
+.. [1] R. Babuška, P. J. van der Veen, U. Kaymak, "Improved covariance estimation for
    Gustafson-Kessel clustering", FUZZ-IEEE 2002.
 """
 
@@ -91,7 +89,7 @@ def _loss_from_distances(distances, fuzzifier):
 
 
 def distance_losses(X, centers, norm_matrices, fuzzifier=2.0):
-    """Distance loss ``J(p)`` of Eqs. (26) and (28) of [1] for every point.
+    """Distance loss ``J(p)`` of Eqs. (26) and (28) for every point.
 
     ``J(p) = Σ_i μ_i(p)^m ‖p - e_i‖²_{A_i}`` with the memberships ``μ_i`` of
     Eq. (5), computed in chunks so that the memory stays linear in ``n_samples``.

@@ -1,6 +1,6 @@
-"""FMPEC: collision avoidance of a T2FMP trajectory, Algorithm 3 of [1].
+"""FMPEC: collision avoidance of a T2FMP trajectory, Algorithm 3 of the paper.
 
-Notation (Section III-C of [1]; ``docs/user_guide/fmpec.md``): a T2FMP reproduces
+Notation (Section III-C of the paper; ``docs/user_guide/fmpec.md``): a T2FMP reproduces
 positions ``ξ(s) ∈ R^O`` (``O`` = 2 or 3) along the evaluation inputs ``s(k)``; an
 environment classifier gives ``Γ`` (Eq. (29), ``< 1`` in the collision area);
 ``p_o`` is a known free point (the origin), ``p_s`` the anchor of the shape-keeping
@@ -21,11 +21,6 @@ One iteration:
 - Step D (optional, Eqs. (38)-(39), :mod:`~t2fmp_sklearn.environment._shape`):
   the original trajectory scaled about ``p_s`` by how far Step C moved the middle
   of the colliding segment.
-
-References
-----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
 """
 
 import warnings
@@ -33,7 +28,13 @@ from numbers import Integral, Real
 
 import numpy as np
 from scipy.spatial import cKDTree
-from sklearn.base import BaseEstimator, MetaEstimatorMixin, RegressorMixin, clone
+from sklearn.base import (
+    BaseEstimator,
+    MetaEstimatorMixin,
+    MultiOutputMixin,
+    RegressorMixin,
+    clone,
+)
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.utils.validation import check_is_fitted, validate_data
 
@@ -174,7 +175,7 @@ class _Push:
         )
 
 
-class FMPEC(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
+class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator):
     """Fuzzy movement primitive with environmental constraints (FMPEC).
 
     Learns a T2FMP of positions and regulates it out of the collision area of an
@@ -685,6 +686,5 @@ class FMPEC(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()
-        tags.target_tags.multi_output = True
-        tags.target_tags.single_output = False
+        tags.target_tags.single_output = False  # 2 or 3 position columns
         return tags

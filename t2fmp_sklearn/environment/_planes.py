@@ -1,4 +1,4 @@
-"""Steps A and B of FMPEC (Algorithm 3 of [1]): the colliding segment and its plane.
+"""Steps A and B of FMPEC (Algorithm 3): the colliding segment and its plane.
 
 Step A finds the colliding segments ``[a, b]`` of the checked trajectory (one per
 separate collision, :func:`colliding_runs`) and, for every output model ``r``, the
@@ -9,11 +9,6 @@ plane ``Λ0`` through the origin ``p_o``, ``ξ(a)`` and ``ξ(b)``, and ``Λc``
 ``β`` is a unit vector pointing to ``p_o``'s side, so ``γ = ε - ψ`` and
 ``βᵀx + γ > 0`` on that side: the intent of Eqs. (31)-(32), whose printed signs did
 not survive.
-
-References
-----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
 """
 
 from typing import NamedTuple

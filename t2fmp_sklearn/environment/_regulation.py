@@ -3,7 +3,7 @@
 FMPEC's default regulation (``regulation="minimal"``). The learnt T2FMP keeps its
 antecedents, and its consequents change by the least amount that puts the
 colliding part of the trajectory on the origin's side of the planes ``Λc`` of
-Steps B-C of [1]:
+Steps B-C:
 
 - the lower and upper local models of every rule ``l`` of every output model ``r``
   move by coefficient vectors ``Δ̲_rl`` and ``Δ̄_rl``, so that the output of
@@ -30,14 +30,12 @@ Steps B-C of [1]:
 The ends are eliminated beforehand (a null space) and the variables whitened by
 the objective's Cholesky factor, so that what is left is a least-distance program
 ``min ½‖y‖² s.t. M y >= d``, solved exactly by Lawson and Hanson's reduction to
-non-negative least squares ([2], :func:`scipy.optimize.nnls`). Inputs are
+non-negative least squares ([1], :func:`scipy.optimize.nnls`). Inputs are
 standardised: the result does not depend on an offset of the input.
 
 References
 ----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
-.. [2] C. L. Lawson, R. J. Hanson, "Solving Least Squares Problems", SIAM, 1995
+.. [1] C. L. Lawson, R. J. Hanson, "Solving Least Squares Problems", SIAM, 1995
    (ch. 23: least distance programming).
 """
 
@@ -247,7 +245,7 @@ def _estimator_rows(basis, constraints, input_range):
 def least_distance(M, d):
     """``min ½‖y‖² s.t. M y >= d``, exactly, by non-negative least squares.
 
-    Lawson and Hanson's reduction of a least-distance program ([2], ch. 23): with
+    Lawson and Hanson's reduction of a least-distance program ([1], ch. 23): with
     ``E = [Mᵀ; dᵀ]`` and ``f = (0, ..., 0, 1)``, the residual ``r = E u - f`` of
     the non-negative least squares ``min ‖E u - f‖, u >= 0`` gives the solution
     ``y = -r[:-1] / r[-1]``, and ``r = 0`` means that no ``y`` meets the rows.

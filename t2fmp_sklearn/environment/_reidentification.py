@@ -1,4 +1,4 @@
-"""Step C of FMPEC as printed in [1]: re-identification under Eqs. (33)-(37).
+"""Step C of FMPEC as printed in the paper: re-identification under Eqs. (33)-(37).
 
 The consequents of the T2FMP are identified again on the same antecedents
 (:func:`~t2fmp_sklearn.fuzzy.refit_consequents`), every local model of a regulated
@@ -8,11 +8,6 @@ demonstrations on ``Λc`` (Eq. (36)): ``g_r ξ_l,r(s(k)) >= g_r ξ̀_r(k)`` with
 projection), at the data whose dominant rule is in ``L_r,ab``; the rows of the other
 data are left out (what the large ``ϖ`` of Eq. (37) does). This is FMPEC's
 ``regulation="paper"``.
-
-References
-----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
 """
 
 from typing import NamedTuple

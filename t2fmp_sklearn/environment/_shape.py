@@ -1,14 +1,9 @@
-"""Step D of FMPEC (Eqs. (38)-(39) of [1]): the shape-keeping scale.
+"""Step D of FMPEC (Eqs. (38)-(39) of the paper): the shape-keeping scale.
 
 The regulated trajectory is the original one scaled about the anchor ``p_s`` by the
 ``ω`` that takes its point nearest the middle of the colliding segment to where the
 regulation (Step C) moved it. The scaled trajectory is itself a T2FMP
 (:func:`_scaled_regressor`), so that it can be queried at any input.
-
-References
-----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
 """
 
 import numpy as np

@@ -14,7 +14,7 @@ from ._model import (
     type2_weights,
 )
 from ._regressor import PAPER_PARAMETERS, Type2FuzzyRegressor, refit_consequents
-from ._rules import RuleSet
+from ._rules import RuleSet, RuleSetMixin
 from ._stack import ModelStack
 
 __all__ = [
@@ -24,6 +24,7 @@ __all__ = [
     "PAPER_PARAMETERS",
     "OutputBounds",
     "RuleSet",
+    "RuleSetMixin",
     "SlopeBounds",
     "SolverWarning",
     "Type2FuzzyModel",

@@ -1,15 +1,13 @@
 """The consequents of the type-2 fuzzy model: least squares on fixed antecedents.
 
-With the antecedents fixed, the output of Eq. (18) of [1] is linear in the lower and
+With the antecedents fixed, the output of Eq. (18) is linear in the lower and
 upper coefficients of every rule: per-rule weighted least squares (Eq. (12)), the
-global estimate on the type-reduced output ([2]), the curvature of the output, and
+global estimate on the type-reduced output ([1]), the curvature of the output, and
 the objectives of the constrained problems of Eqs. (13)-(14).
 
 References
 ----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
-.. [2] R. Babuška, "Fuzzy Modeling for Control", Kluwer, 1998 (global and local
+.. [1] R. Babuška, "Fuzzy Modeling for Control", Kluwer, 1998 (global and local
    least-squares estimation of Takagi-Sugeno consequents, ch. 5).
 """
 
@@ -33,7 +31,7 @@ def _solve_spd(gram, rhs):
 
 
 def local_consequents(regressors, weights, targets):
-    """Weighted least squares per rule, Eq. (12) of [1].
+    """Weighted least squares per rule, Eq. (12).
 
     ``a_l = (Sᵀ W_l S)^(-1) Sᵀ W_l ξ`` with ``W_l = diag(weights[:, l])``.
 
@@ -137,7 +135,7 @@ def global_consequents(
     The lower and upper coefficients are ``a_l ∓ δ_l``, with the spreads ``δ_l``
     from the local estimation of Eqs. (10)-(12); the centres ``a`` minimise
     ``Σ_k w_k (ξ(k) - ξ̂(s_k))²`` over all rules at once ("global learning" of the
-    consequents of a Takagi-Sugeno model, [2]), so that the model output, not each
+    consequents of a Takagi-Sugeno model, [1]), so that the model output, not each
     local model, fits the data.
 
     Parameters

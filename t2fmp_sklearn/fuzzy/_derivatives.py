@@ -259,11 +259,8 @@ def normalized_derivatives(bounds, gbounds, Hbounds, order):
 def weight_derivatives(stack, X, order):
     """Normalised lower and upper weights of Eq. (18) and their input derivatives.
 
-    Parameters
-    ----------
-    stack : ModelStack
-    X : ndarray of shape (n_samples, n_inputs)
-    order : {0, 1, 2}
+    Stages 1-3 of the module notes; the parameters are those of
+    :func:`membership_derivatives`.
 
     Returns
     -------

@@ -1,4 +1,4 @@
-"""Identification of one output model of the T2FMP, Algorithm 1 of [1].
+"""Identification of one output model of the T2FMP, Algorithm 1.
 
 The steps, for the model of output ``r``:
 
@@ -10,12 +10,6 @@ The steps, for the model of output ``r``:
 
 Every step runs on standardised data (:mod:`~t2fmp_sklearn.fuzzy._units`), the
 model being then stated in the units of the data by an exact map.
-
-References
-----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
-.. [2] R. Babuška, "Fuzzy Modeling for Control", Kluwer, 1998.
 """
 
 import warnings

@@ -1,9 +1,10 @@
 """Interval memberships ``[lo μ, up μ]`` of the type-2 fuzzy model, Eqs. (9) and (16).
 
 A type-1 membership ``μ`` and a spread ``Δμ`` give an interval that brackets ``μ``.
-Eq. (9) of [1] clips ``μ ∓ Δμ`` to [0, 1]; every clip is a kink of the membership as
-a function of the input, so the reproduced trajectory has velocity jumps wherever a
-membership crosses ``Δμ`` or ``1 - Δμ``. The constructions here (``interval``):
+Eq. (9) of the paper clips ``μ ∓ Δμ`` to [0, 1]; every clip is a kink of the
+membership as a function of the input, so the reproduced trajectory has velocity
+jumps wherever a membership crosses ``Δμ`` or ``1 - Δμ``. The constructions here
+(``interval``):
 
 ``"proportional"`` (default)
     ``lo μ = (1 - Δμ) μ`` and ``up μ = μ + Δμ (1 - μ)``: the chords of the clipped
@@ -30,11 +31,6 @@ together with ``∂b_0/∂μ`` and ``∂²b_0/∂μ²``, and the damped bounds a
 combination ``(1 - c) μ + c b_0`` (no cancellation where the bounds are tiny), so that
 the derivatives of the reproduction with respect to the input
 (:mod:`~t2fmp_sklearn.fuzzy._derivatives`) follow by the chain rule.
-
-References
-----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
 """
 
 import numpy as np

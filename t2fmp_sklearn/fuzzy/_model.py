@@ -14,9 +14,7 @@ consequents are in :mod:`~t2fmp_sklearn.fuzzy._consequents`. NumPy alone.
 
 References
 ----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
-.. [2] R. Babuška, "Fuzzy Modeling for Control", Kluwer, 1998 (the projection of
+.. [1] R. Babuška, "Fuzzy Modeling for Control", Kluwer, 1998 (the projection of
    G-K antecedents, ch. 5).
 """
 
@@ -32,7 +30,7 @@ class Type2FuzzyModel(NamedTuple):
     """One fitted interval type-2 fuzzy model (the model of one output dimension).
 
     Rule ``l``: IF ``s`` is ``C̃_l`` THEN ``ξ̃_l = [a̲_l · [1; s], ā_l · [1; s]]``
-    (Eqs. (1)-(2) of [1]).
+    (Eqs. (1)-(2)).
 
     Attributes
     ----------
@@ -96,11 +94,11 @@ def antecedent_norms(covariances, norm_matrices, n_inputs, antecedent="marginal"
         ``I``.
     antecedent : {"paper", "marginal"}, default="marginal"
         ``"paper"``: ``Â_l`` is ``A_l`` without its last row and column, as printed
-        in Eq. (15) of [1] (for a 1-D input this is the precision of ``s`` *given*
+        in Eq. (15) (for a 1-D input this is the precision of ``s`` *given*
         ``ξ``, so clusters on steep trajectory segments become narrow in time);
         ``"marginal"``: the G-K norm of the input marginal of each cluster,
         ``det(F_ss)^(1/I) F_ss^(-1)``, which measures inputs by the spread of the
-        cluster's inputs alone (the usual projection of G-K antecedents, [2]).
+        cluster's inputs alone (the usual projection of G-K antecedents, [1]).
 
     Returns
     -------

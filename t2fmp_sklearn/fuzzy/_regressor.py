@@ -1,21 +1,10 @@
 """Type2FuzzyRegressor: the T2FMP, one interval type-2 fuzzy model per output.
 
-Identification (Algorithm 1 of [1], :mod:`~t2fmp_sklearn.fuzzy._identification`) of
-the model of output ``r``:
-
-1. G-K clustering of ``d_r(k) = [s(k); ξ_r(k)]`` (Eqs. (4)-(7));
-2. membership spreads ``Δμ_l`` from the aligned demonstrations (Eq. (8));
-3. output spreads ``Δξ(k)`` (Eq. (10)) and the lower/upper data of Eq. (11);
-4. consequents by weighted least squares (Eq. (12)), or under linear constraints
-   (Eqs. (13)-(14), cvxpy + Clarabel).
-
-Reproduction: Eqs. (15)-(18), and the band of Eq. (19).
-
-References
-----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
-.. [2] R. Babuška, "Fuzzy Modeling for Control", Kluwer, 1998.
+The estimator validates, orders and standardises the data, then identifies the
+model of every output by Algorithm 1 (the steps are in
+:mod:`~t2fmp_sklearn.fuzzy._identification`) and reproduces them by Eqs. (15)-(19)
+(:class:`~t2fmp_sklearn.fuzzy.RuleSet`). :func:`refit_consequents` identifies the
+consequents again on fixed antecedents.
 """
 
 import warnings
@@ -34,7 +23,7 @@ from ..utils import (
     _check_sample_weight,
     _fit_context,
     check_groups,
-    check_order,
+    check_order,  # noqa: F401  (imported from here by the baselines)
     check_positive_weights,
     constraint_output,
     single_blas_thread,
@@ -48,7 +37,7 @@ from ._identification import (
     fit_output,
 )
 from ._intervals import INTERVALS
-from ._rules import RuleSet
+from ._rules import RuleSet, RuleSetMixin
 from ._units import (
     coefficients_to_data_units,
     data_units,
@@ -56,7 +45,7 @@ from ._units import (
     to_standard_units,
 )
 
-#: The identification printed in [1]: ``Type2FuzzyRegressor(**PAPER_PARAMETERS)``.
+#: The identification printed in the paper: ``Type2FuzzyRegressor(**PAPER_PARAMETERS)``.
 PAPER_PARAMETERS = {
     "antecedent": "paper",
     "interval": "clip",
@@ -103,6 +92,19 @@ def _numeric_targets(y):
         ) from exc
 
 
+def _training_data(estimator, X, y, reset):
+    """``X`` and ``y`` of an identification, validated (``y`` of numbers)."""
+    return validate_data(
+        estimator,
+        X,
+        _numeric_targets(y),
+        multi_output=True,
+        y_numeric=True,
+        dtype=np.float64,
+        reset=reset,
+    )
+
+
 #: The fitted attributes of a regressor that describe its identification, kept by
 #: :meth:`Type2FuzzyRegressor.with_rules` (besides the rules themselves).
 _FIT_METADATA = (
@@ -123,17 +125,6 @@ def _constraints_by_output(constraints, n_outputs):
         output = constraint_output(constraint, n_outputs)
         grouped.setdefault(output, []).append(constraint)
     return grouped
-
-
-def _check_finite_result(arrays, X):
-    """Raise a ValueError if a reproduction over- or underflowed to non-finite."""
-    if not all(np.all(np.isfinite(a)) for a in arrays):
-        raise ValueError(
-            "The reproduction at some rows of X is not finite in float64: the "
-            f"inputs (up to {float(np.max(np.abs(X))):.3g}) lie so far from the "
-            "training inputs that their squared distances of Eq. (15), or the "
-            "outputs extrapolated there, overflow."
-        )
 
 
 def refit_consequents(estimator, X, y, *, constraints=None, sample_weight=None):
@@ -163,15 +154,7 @@ def refit_consequents(estimator, X, y, *, constraints=None, sample_weight=None):
         A new fitted estimator (its ``constraints`` parameter is the one used).
     """
     check_is_fitted(estimator)
-    X, y = validate_data(
-        estimator,
-        X,
-        _numeric_targets(y),
-        multi_output=True,
-        y_numeric=True,
-        dtype=np.float64,
-        reset=False,
-    )
+    X, y = _training_data(estimator, X, y, reset=False)
     Y = y.reshape(X.shape[0], -1)
     if Y.shape[1] != estimator.n_outputs_:
         raise ValueError(
@@ -214,7 +197,7 @@ def refit_consequents(estimator, X, y, *, constraints=None, sample_weight=None):
     return estimator.with_rules(rules, constraints=constraints)
 
 
-class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
+class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
     """Type-2 fuzzy model-based movement primitive (T2FMP).
 
     One interval type-2 Takagi-Sugeno fuzzy model per output column of ``y``
@@ -410,7 +393,7 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
 
     @_fit_context(prefer_skip_nested_validation=True)
     def fit(self, X, y, groups=None, sample_weight=None):
-        """Identify one type-2 fuzzy model per output column (Algorithm 1 of [1]).
+        """Identify one type-2 fuzzy model per output column (Algorithm 1).
 
         Parameters
         ----------
@@ -431,14 +414,7 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         self : Type2FuzzyRegressor
             The fitted estimator.
         """
-        X, y = validate_data(
-            self,
-            X,
-            _numeric_targets(y),
-            multi_output=True,
-            y_numeric=True,
-            dtype=np.float64,
-        )
+        X, y = _training_data(self, X, y, reset=True)
         n_samples = X.shape[0]
         if n_samples < self.n_clusters:
             raise ValueError(
@@ -470,11 +446,6 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         self.membership_spread_ = np.array([m.membership_spread for m in models])
         self.n_iter_ = np.array(n_iter)
         return self
-
-    @property
-    def models_(self):
-        """The fitted model of each output, ``list(rules_.models)`` (read-only)."""
-        return list(self.rules_.models)
 
     def with_rules(self, rules, **params):
         """A new fitted regressor: these rules, this one's parameters and fit data.
@@ -569,65 +540,3 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         return IdentificationOptions(
             **{name: getattr(self, name) for name in IdentificationOptions._fields}
         )
-
-    def predict(self, X, return_std=False):
-        """Reproduce the trajectory at inputs ``X``, Eqs. (15)-(18).
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Query inputs.
-        return_std : bool, default=False
-            Also return the standard deviation of each output from Eq. (19) (the
-            band around the reproduction).
-
-        Returns
-        -------
-        y : ndarray of shape (n_samples,) or (n_samples, n_outputs)
-            The reproduced outputs (1-D when ``y`` was 1-D at fit).
-        std : ndarray of the same shape, only if ``return_std``
-        """
-        check_is_fitted(self)
-        X = validate_data(self, X, dtype=np.float64, reset=False)
-        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            result = self.rules_.predict(X, return_std)
-        _check_finite_result(result if return_std else [result], X)
-        if self._single_output:
-            return (result[0][:, 0], result[1][:, 0]) if return_std else result[:, 0]
-        return result
-
-    def predict_derivatives(self, X, order=2):
-        """The reproduction and its derivatives in the inputs, analytically.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Query inputs.
-        order : {0, 1, 2}, default=2
-            Highest derivative order.
-
-        Returns
-        -------
-        derivatives : list of ndarray
-            ``[Y, dY, d2Y]`` up to ``order``: ``Y`` of shape (n_samples, n_outputs),
-            ``dY[n, r, i] = ∂ξ_r/∂s_i`` of shape (n_samples, n_outputs, n_features)
-            and ``d2Y[n, r, i, j] = ∂²ξ_r/∂s_i∂s_j`` of shape (n_samples, n_outputs,
-            n_features, n_features) (velocity and acceleration references for a
-            time input). Always 2-D in the outputs, also when ``y`` was 1-D.
-        """
-        check_is_fitted(self)
-        X = validate_data(self, X, dtype=np.float64, reset=False)
-        order = check_order(order)
-        # Taken on the standardised inputs of the fit, where their terms stay in
-        # float64 whatever the units of the inputs.
-        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            derivatives = self.rules_.predict_derivatives(
-                X, order, input_units=self._input_units
-            )
-        _check_finite_result(derivatives, X)
-        return derivatives
-
-    def __sklearn_tags__(self):
-        tags = super().__sklearn_tags__()
-        tags.target_tags.multi_output = True
-        return tags

@@ -13,15 +13,17 @@ rule set it belongs to, and left out of its pickled state.
 """
 
 import numpy as np
+from sklearn.base import MultiOutputMixin
+from sklearn.utils.validation import check_is_fitted, validate_data
 
-from ..utils import single_blas_thread
+from ..utils import check_order, single_blas_thread
 from ._model import Type2FuzzyModel
 from ._stack import ModelStack
 from ._units import inputs_to_standard
 
 
 class RuleSet:
-    """The type-2 fuzzy models of every output of a T2FMP, Eqs. (1)-(19) of [1].
+    """The type-2 fuzzy models of every output of a T2FMP, Eqs. (1)-(19).
 
     Parameters
     ----------
@@ -41,11 +43,6 @@ class RuleSet:
     --------
     Type2FuzzyModel : The model of one output.
     ModelStack : The packed arrays of the reproduction.
-
-    References
-    ----------
-    .. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives
-       for Imitation Learning", IEEE Transactions on Robotics.
 
     Examples
     --------
@@ -246,7 +243,7 @@ class RuleSet:
         return self._standard[1]
 
     def memberships(self, X):
-        """Type-1 memberships of Eq. (15) of every model's rules.
+        """Type-1 memberships of Eq. (15): :meth:`ModelStack.memberships`.
 
         Parameters
         ----------
@@ -260,7 +257,7 @@ class RuleSet:
         return self.stack.memberships(X)
 
     def intervals(self, X):
-        """Memberships, interval memberships and their sums (Eqs. (15), (16), (18)).
+        """Interval memberships of Eq. (16), summed: :meth:`ModelStack.intervals`.
 
         Parameters
         ----------
@@ -268,10 +265,94 @@ class RuleSet:
 
         Returns
         -------
-        memberships : ndarray of shape (n_outputs, n_rules_max, n_samples)
-        bounds : ndarray of shape (2, n_outputs, n_rules_max, n_samples)
-            The lower (``bounds[0]``) and upper (``bounds[1]``) memberships.
-        totals : ndarray of shape (2, n_outputs, 1, n_samples)
-            Their sums over the rules of each model.
+        memberships, bounds, totals : ndarray
+            As :meth:`ModelStack.intervals`, with ``n_models = n_outputs``.
         """
         return self.stack.intervals(X)
+
+def _check_finite_result(arrays, X):
+    """Raise a ValueError if a reproduction over- or underflowed to non-finite."""
+    if not all(np.all(np.isfinite(a)) for a in arrays):
+        raise ValueError(
+            "The reproduction at some rows of X is not finite in float64: the "
+            f"inputs (up to {float(np.max(np.abs(X))):.3g}) lie so far from the "
+            "training inputs that their squared distances of Eq. (15), or the "
+            "outputs extrapolated there, overflow."
+        )
+
+
+
+class RuleSetMixin(MultiOutputMixin):
+    """The reproduction of an estimator whose fitted ``rules_`` is a RuleSet.
+
+    Gives :meth:`predict` (Eqs. (15)-(19)), :meth:`predict_derivatives`, the
+    read-only ``models_`` and the tags of a multi-output regressor to the T2FMP and
+    the estimators that wrap one. At fit the estimator sets ``rules_``,
+    ``n_features_in_`` (through ``validate_data``), ``_single_output`` (whether
+    ``y`` was 1-D) and, to take the derivatives on standardised inputs,
+    ``_input_units``, the ``(mean, scale)`` of its training inputs.
+    """
+
+    #: ``(mean, scale)`` of the inputs on which the derivatives are taken, or None
+    #: for the units of the inputs.
+    _input_units = None
+
+    @property
+    def models_(self):
+        """The fitted model of each output, ``list(rules_.models)`` (read-only)."""
+        return list(self.rules_.models)
+
+    def predict(self, X, return_std=False):
+        """The trajectory at inputs ``X``, Eqs. (15)-(18).
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Query inputs.
+        return_std : bool, default=False
+            Also return the standard deviation of each output from Eq. (19) (the
+            band around the trajectory).
+
+        Returns
+        -------
+        y : ndarray of shape (n_samples,) or (n_samples, n_outputs)
+            The outputs (1-D when ``y`` was 1-D at fit).
+        std : ndarray of the same shape, only if ``return_std``
+        """
+        check_is_fitted(self)
+        X = validate_data(self, X, dtype=np.float64, reset=False)
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            result = self.rules_.predict(X, return_std)
+        _check_finite_result(result if return_std else [result], X)
+        if self._single_output:
+            return (result[0][:, 0], result[1][:, 0]) if return_std else result[:, 0]
+        return result
+
+    def predict_derivatives(self, X, order=2):
+        """The trajectory and its derivatives in the inputs, analytically.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Query inputs.
+        order : {0, 1, 2}, default=2
+            Highest derivative order.
+
+        Returns
+        -------
+        derivatives : list of ndarray
+            ``[Y, dY, d2Y]`` up to ``order``: ``Y`` of shape (n_samples, n_outputs),
+            ``dY[n, r, i] = ∂ξ_r/∂s_i`` of shape (n_samples, n_outputs, n_features)
+            and ``d2Y[n, r, i, j] = ∂²ξ_r/∂s_i∂s_j`` of shape (n_samples, n_outputs,
+            n_features, n_features) (velocity and acceleration references for a
+            time input). Always 2-D in the outputs, also when ``y`` was 1-D.
+        """
+        check_is_fitted(self)
+        X = validate_data(self, X, dtype=np.float64, reset=False)
+        order = check_order(order)
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            derivatives = self.rules_.predict_derivatives(
+                X, order, input_units=self._input_units
+            )
+        _check_finite_result(derivatives, X)
+        return derivatives

@@ -1,17 +1,12 @@
 """The rules of several output models packed for one vectorised reproduction.
 
 :class:`ModelStack` lays out the rules of all models as arrays of shape
-``(n_models, n_rules_max, ...)``, so that the reproduction of Eqs. (15)-(19) of [1]
-(and its derivatives, :mod:`~t2fmp_sklearn.fuzzy._derivatives`) is a handful of
+``(n_models, n_rules_max, ...)``, so that the reproduction of Eqs. (15)-(19) (and
+its derivatives, :mod:`~t2fmp_sklearn.fuzzy._derivatives`) is a handful of
 array operations whatever the number of models. Like the modules it rests on
 (:mod:`~t2fmp_sklearn.fuzzy._intervals`, :mod:`~t2fmp_sklearn.fuzzy._derivatives`
 and :mod:`t2fmp_sklearn._fuzzy_math`), it needs NumPy alone, so that an evaluator
 of fitted models can run without scikit-learn, SciPy or cvxpy.
-
-References
-----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
 """
 
 import numpy as np

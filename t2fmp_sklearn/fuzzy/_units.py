@@ -3,16 +3,11 @@
 Every step of the identification (:mod:`~t2fmp_sklearn.fuzzy._identification`) runs
 on standardised data, ``z = (s - m_s) / σ_s`` per input and ``w = (ξ_r - m_r) / σ_r``
 (a :class:`DataUnits` per output), and the model is then stated in the units of the
-data by an exact map (:func:`to_data_units`): the memberships of Eq. (15) of [1] are
+data by an exact map (:func:`to_data_units`): the memberships of Eq. (15) are
 ratios of distances, unchanged when every distance is scaled by one factor, and the
 coefficients map linearly. So the fit does not depend on the units or origin of the
 data (seconds or milliseconds, a time stamp of 1.7e9 s, metres or millimetres), and
 the ridge and solver tolerances act on numbers of order one.
-
-References
-----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
 """
 
 from typing import NamedTuple

@@ -118,7 +118,7 @@ def modulation_error_scorer(estimator, X, y=None):
     """Minus Em between the modulated and the learned trajectory at ``X``.
 
     ``-(1/K) Σ_k ‖oξ(k) - mξ(k)‖`` with ``oξ`` the prediction of the fitted primitive
-    (``estimator_``) and ``mξ`` the modulator's (section 10 of [1]): greater is
+    (``estimator_``) and ``mξ`` the modulator's (section 10 of the paper): greater is
     better, so :class:`~sklearn.model_selection.GridSearchCV` with this scorer finds
     the settings that modulate through the via-points with the least change to the
     learned trajectory. ``y`` is not used (the via-points are met by construction).
@@ -135,11 +135,6 @@ def modulation_error_scorer(estimator, X, y=None):
     -------
     score : float
         ``-Em``, at most 0.
-
-    References
-    ----------
-    .. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives
-       for Imitation Learning", IEEE Transactions on Robotics.
 
     Examples
     --------

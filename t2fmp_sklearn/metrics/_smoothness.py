@@ -88,10 +88,19 @@ def _rms(values):
     return float(np.sqrt(np.mean(np.sum(values * values, axis=1))))
 
 
-@validate_params(
+def _largest_step(values):
+    """``max ‖Δv‖`` between neighbouring rows."""
+    return float(np.max(np.linalg.norm(np.diff(values, axis=0), axis=1)))
+
+
+#: The parameter checks of the metrics of one sampled trajectory.
+_sampled_metric = validate_params(
     {"trajectory": ["array-like"], "inputs": ["array-like"]},
     prefer_skip_nested_validation=True,
 )
+
+
+@_sampled_metric
 def rms_acceleration(trajectory, inputs):
     """RMS acceleration ``sqrt(mean ‖d²ξ/dt²‖²)`` of a sampled trajectory.
 
@@ -117,10 +126,7 @@ def rms_acceleration(trajectory, inputs):
     return _rms(finite_derivatives(trajectory, inputs, 2)[1])
 
 
-@validate_params(
-    {"trajectory": ["array-like"], "inputs": ["array-like"]},
-    prefer_skip_nested_validation=True,
-)
+@_sampled_metric
 def rms_jerk(trajectory, inputs):
     """RMS jerk ``sqrt(mean ‖d³ξ/dt³‖²)`` of a sampled trajectory.
 
@@ -146,10 +152,7 @@ def rms_jerk(trajectory, inputs):
     return _rms(finite_derivatives(trajectory, inputs, 3)[2])
 
 
-@validate_params(
-    {"trajectory": ["array-like"], "inputs": ["array-like"]},
-    prefer_skip_nested_validation=True,
-)
+@_sampled_metric
 def largest_velocity_step(trajectory, inputs):
     """Largest change of velocity between neighbouring samples, ``max ‖Δv‖``.
 
@@ -164,14 +167,10 @@ def largest_velocity_step(trajectory, inputs):
     step : float
         In output units per input unit.
     """
-    velocity = finite_derivatives(trajectory, inputs, 1)[0]
-    return float(np.max(np.linalg.norm(np.diff(velocity, axis=0), axis=1)))
+    return _largest_step(finite_derivatives(trajectory, inputs, 1)[0])
 
 
-@validate_params(
-    {"trajectory": ["array-like"], "inputs": ["array-like"]},
-    prefer_skip_nested_validation=True,
-)
+@_sampled_metric
 def largest_acceleration_step(trajectory, inputs):
     """Largest change of acceleration between neighbouring samples, ``max ‖Δa‖``.
 
@@ -186,8 +185,7 @@ def largest_acceleration_step(trajectory, inputs):
     step : float
         In output units per squared input unit.
     """
-    acceleration = finite_derivatives(trajectory, inputs, 2)[1]
-    return float(np.max(np.linalg.norm(np.diff(acceleration, axis=0), axis=1)))
+    return _largest_step(finite_derivatives(trajectory, inputs, 2)[1])
 
 
 @validate_params(

@@ -1,4 +1,4 @@
-"""Trajectory modulation of the T2FMP: via-points and end-points, Algorithm 2 of [1].
+"""Trajectory modulation of the T2FMP: via-points and end-points, Algorithm 2.
 
 Notation (EQUATIONS.md, section 6): a via-point ``(ŝ, ξ̂)`` has an input ``ŝ ∈ R^I``
 and outputs ``ξ̂ ∈ R^O``; the model of output ``r`` has ``L`` rules with centres
@@ -24,11 +24,6 @@ would not make the output ``ξ̂``. Two resolutions are available:
   ``1 - Σ_pinned μ(s)``, so that at ``ŝ`` the output is the pinned rule's local
   output, which Eq. (22) makes pass through ``ξ̂`` (C∞ for ``m <= 2``). A via rule
   has ``Δμ = 0`` and no output variance in the band of Eq. (19).
-
-References
-----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
 """
 
 from numbers import Real
@@ -37,27 +32,18 @@ import numpy as np
 from sklearn.base import BaseEstimator, MetaEstimatorMixin, RegressorMixin, clone
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from ..fuzzy import RuleSet, Type2FuzzyRegressor
+from ..fuzzy import RuleSet, RuleSetMixin, Type2FuzzyRegressor
 from ..utils import (
     HasMethods,
     Interval,
     StrOptions,
     _fit_context,
-    check_order,
     constraint_output,
 )
 from ._reference import modulation_reference
 from ._rule_base import AUTO_THRESHOLD_FRACTION, VIA_COEF, centre_spacing
 from ._via_coefficients import DEFAULT_SMOOTHING, modulate_models
 from ._via_points import check_via_points, distinct_via_points
-
-
-def _predict_rules(rules, X, return_std, single_output):
-    """Eqs. (15)-(19) for every output model (one pass of the packed stack)."""
-    result = rules.predict(X, return_std)
-    if single_output:
-        return (result[0][:, 0], result[1][:, 0]) if return_std else result[:, 0]
-    return result
 
 
 def _rows_at(rows, fixed, position):
@@ -74,7 +60,9 @@ def _rows_at(rows, fixed, position):
     return mapped or None
 
 
-class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
+class TrajectoryModulator(
+    RuleSetMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator
+):
     """Via-point and end-point modulation of a T2FMP (Algorithm 2 of [1]).
 
     ``fit`` fits the primitive (a clone of ``estimator``) on the demonstrations and
@@ -194,7 +182,10 @@ class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
     constraints on the output; otherwise crisp via rules, whose membership damps
     the interval spreads of every rule by ``1 - μ``. Choice of Eq. (22)
     (EQUATIONS.md, 11.2), of ``smoothing``, ``via_width`` and ``ζ``: measured on
-    the letters in ``benchmarks/results/modulation.md``.
+    the letters in ``benchmarks/results/modulation.md``. The band of Eq. (19)
+    (``predict(X, return_std=True)``) is that of the modulated models: the via
+    rules carry no output variance, so it pinches at each via-point with crisp
+    via rules; ``"smooth"`` keeps the learned band.
 
     Every least-squares problem is solved on standardised inputs with local models
     centred at their rules, so moving the time origin (to epoch seconds, say) or
@@ -513,57 +504,3 @@ class TrajectoryModulator(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
                 setattr(modulator, name, getattr(self, name))
         return modulator
 
-    @property
-    def models_(self):
-        """The modulated model of each output, ``list(rules_.models)`` (read-only)."""
-        return list(self.rules_.models)
-
-    def predict(self, X, return_std=False):
-        """The modulated trajectory at inputs ``X``, Eqs. (15)-(18) of [1].
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Query inputs.
-        return_std : bool, default=False
-            Also return the band of Eq. (19) of the modulated models (the via
-            rules carry no output variance: it pinches at each via-point with
-            crisp via rules; ``"smooth"`` keeps the learned band).
-
-        Returns
-        -------
-        y : ndarray of shape (n_samples,) or (n_samples, n_outputs)
-            1-D when ``y`` was 1-D at fit.
-        std : ndarray of the same shape, only if ``return_std``
-        """
-        check_is_fitted(self)
-        X = validate_data(self, X, dtype=np.float64, reset=False)
-        return _predict_rules(self.rules_, X, return_std, self._single_output)
-
-    def predict_derivatives(self, X, order=2):
-        """The modulated trajectory and its derivatives in the inputs, analytically.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Query inputs.
-        order : {0, 1, 2}, default=2
-            Highest derivative order.
-
-        Returns
-        -------
-        derivatives : list of ndarray
-            ``[Y, dY, d2Y]`` up to ``order``: ``Y`` of shape (n_samples, n_outputs),
-            ``dY[n, r, i] = ∂ξ_r/∂s_i`` of shape (n_samples, n_outputs, n_features)
-            and ``d2Y[n, r, i, j] = ∂²ξ_r/∂s_i∂s_j`` of shape (n_samples, n_outputs,
-            n_features, n_features) (velocity and acceleration references for a
-            time input). Always 2-D in the outputs, also when ``y`` was 1-D.
-        """
-        check_is_fitted(self)
-        X = validate_data(self, X, dtype=np.float64, reset=False)
-        return self.rules_.predict_derivatives(X, check_order(order))
-
-    def __sklearn_tags__(self):
-        tags = super().__sklearn_tags__()
-        tags.target_tags.multi_output = True
-        return tags

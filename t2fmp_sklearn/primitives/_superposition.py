@@ -1,4 +1,4 @@
-"""Trajectory superposition of T2FMPs, Eqs. (23)-(25) of [1].
+"""Trajectory superposition of T2FMPs, Eqs. (23)-(25) of the paper.
 
 Notation (EQUATIONS.md, section 7): ``U`` candidate trajectories ``ξ[n, u]`` on the
 same inputs ``s[n]``; keypoints ``(š_κ, ξ̌_κ)``, ``κ = 1..N_K``, collected from all
@@ -23,18 +23,13 @@ left out of the distance.
 
 The products are formed as sums of logarithms, so that many keypoints neither
 underflow nor overflow, and Eq. (24) is a soft-max of ``-(2/(m-1)) log Dx``.
-
-References
-----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
 """
 
 import warnings
 from numbers import Real
 
 import numpy as np
-from sklearn.base import RegressorMixin, clone
+from sklearn.base import MultiOutputMixin, RegressorMixin, clone
 from sklearn.utils import Bunch
 from sklearn.utils.validation import check_is_fitted, has_fit_parameter, validate_data
 
@@ -207,7 +202,7 @@ def _distinct_keypoints(inputs, outputs, owners):
     return inputs[keep], outputs[keep], owners[keep]
 
 
-class TrajectorySuperposition(RegressorMixin, _BaseComposition):
+class TrajectorySuperposition(MultiOutputMixin, RegressorMixin, _BaseComposition):
     """Superposition of candidate trajectories through all their keypoints.
 
     Eqs. (23)-(25) of [1]: at every input, each candidate trajectory gets a priority
@@ -606,14 +601,15 @@ class TrajectorySuperposition(RegressorMixin, _BaseComposition):
         X : array-like of shape (n_samples, n_features)
             Query inputs.
         order : {0, 1, 2}, default=2
-            Highest derivative order.
+            Highest derivative order: 1 for the velocity, 2 for the acceleration
+            too (for a time input).
 
         Returns
         -------
         derivatives : list of ndarray
-            ``[Y, dY, d2Y]`` up to ``order``, of shapes (n_samples, n_outputs),
-            (n_samples, n_outputs, n_features) and (n_samples, n_outputs,
-            n_features, n_features); always 2-D in the outputs.
+            ``[Y, dY, d2Y]`` up to ``order``, shaped as those of
+            :meth:`Type2FuzzyRegressor.predict_derivatives
+            <t2fmp_sklearn.Type2FuzzyRegressor.predict_derivatives>`.
 
         Raises
         ------
@@ -657,8 +653,3 @@ class TrajectorySuperposition(RegressorMixin, _BaseComposition):
         return [
             np.stack([parts[i] for parts in per_candidate]) for i in range(order + 1)
         ]
-
-    def __sklearn_tags__(self):
-        tags = super().__sklearn_tags__()
-        tags.target_tags.multi_output = True
-        return tags

@@ -19,11 +19,6 @@ Eq. (22) is under-determined (EQUATIONS.md, 11.2). The solutions (``via_coef``,
   their own, Eqs. (20)-(21), solved as ``"global"``.
 - ``"global"``, ``"min_divergence"``, ``"tangent"``, ``"nearest"``,
   ``"min_norm"``: a crisp rule per via-point, :mod:`._via_rules`.
-
-References
-----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
 """
 
 import numpy as np

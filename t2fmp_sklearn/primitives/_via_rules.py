@@ -1,4 +1,4 @@
-"""Algorithm 2 with a crisp rule per via-point: Eqs. (20)-(22) of [1].
+"""Algorithm 2 with a crisp rule per via-point: Eqs. (20)-(22) of the paper.
 
 Per output: Eqs. (20)-(21) and Step 2 (:mod:`._rule_base`) give the rule base, the
 via rules pinned (crisp at their input, the spreads of every rule damped around
@@ -17,11 +17,6 @@ The least squares (notation and coordinates of :mod:`._reference`) of all output
 are solved as one padded batch; the variables a solution keeps (the via rules'
 intercepts, the kept rules for ``"min_divergence"``, the padding) have zero design
 columns, a unit diagonal and a zero right-hand side, so that they solve to 0.
-
-References
-----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
 """
 
 from typing import NamedTuple
