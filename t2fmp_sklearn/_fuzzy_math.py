@@ -226,8 +226,8 @@ def moments_to_covariances(moments, n_features):
 def squared_norm_distances(X, centers, norm_matrices):
     """Squared distances induced by one norm matrix per cluster.
 
-    ``D[k, l] = (x_k - c_l)ᵀ A_l (x_k - c_l)``, the distance of Eqs. (4), (15) and (28)
-   .
+    ``D[k, l] = (x_k - c_l)ᵀ A_l (x_k - c_l)``, the distance of Eqs. (4), (15) and
+    (28).
 
     Parameters
     ----------
