@@ -26,6 +26,7 @@ would not make the output ``ξ̂``. Two resolutions are available:
   has ``Δμ = 0`` and no output variance in the band of Eq. (19).
 """
 
+from functools import cache
 from numbers import Real
 
 import numpy as np
@@ -44,6 +45,14 @@ from ._reference import modulation_reference
 from ._rule_base import AUTO_THRESHOLD_FRACTION, VIA_COEF, centre_spacing
 from ._via_coefficients import DEFAULT_SMOOTHING, modulate_models
 from ._via_points import check_via_points, distinct_via_points
+
+
+@cache
+def _parameter_names(cls):
+    """``cls._get_param_names()``, read once per class: ``get_params`` inspects the
+    signature of ``__init__`` at every call, which would cost :meth:`modulate` more
+    than building the modulator itself."""
+    return cls._get_param_names()
 
 
 def _rows_at(rows, fixed, position):
@@ -496,7 +505,7 @@ class TrajectoryModulator(
         through its via-points. Nothing of this modulator is changed, and what is
         shared is never changed after :meth:`fit`.
         """
-        params = self.get_params(deep=False)
+        params = {name: getattr(self, name) for name in _parameter_names(type(self))}
         params.update(via_inputs=via_inputs, via_outputs=via_outputs)
         modulator = type(self)(**params)
         for name in self._LEARNED_STATE:
