@@ -30,12 +30,13 @@ from t2fmp_sklearn.datasets import (
 )
 from t2fmp_sklearn.demo import DemoContext
 from t2fmp_sklearn.demo._fmpec import _letter_scene as demo_scene
-from t2fmp_sklearn.environment import FMPEC, EnvironmentClassifier
-from t2fmp_sklearn.environment._path_metrics import (
+from t2fmp_sklearn.environment import (
+    FMPEC,
     FREE_MARGIN,
-    plane_frame,
+    EnvironmentClassifier,
     regulation_report,
 )
+from t2fmp_sklearn.environment._path_metrics import plane_frame
 
 ENVIRONMENT = {"n_clusters": 20, "gain": 2.0}  # the paper's N_E and λ
 FMPEC_RULES = 8  # rules per output model of the T2FMP

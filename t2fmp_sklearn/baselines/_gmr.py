@@ -30,13 +30,12 @@ from typing import NamedTuple
 
 import numpy as np
 from scipy.special import logsumexp
-from sklearn.base import BaseEstimator, RegressorMixin, _fit_context
+from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.mixture import GaussianMixture
 from sklearn.utils import check_random_state
-from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from ..fuzzy._regressor import check_order
+from ..utils import Interval, StrOptions, _fit_context, check_groups, check_order
 
 # Lower bound of the log-densities: a finite stand-in for log(0), so that inputs
 # whose squared Mahalanobis distance overflows still get finite responsibilities.
@@ -285,29 +284,6 @@ def gmr_derivatives(X, conditional, order=2):
     return result
 
 
-def check_groups_length(groups, n_samples):
-    """Validate the demonstration labels accepted by the baselines' ``fit``.
-
-    Parameters
-    ----------
-    groups : array-like of shape (n_samples,) or None
-    n_samples : int
-
-    Raises
-    ------
-    ValueError
-        If ``groups`` is not one label per sample.
-    """
-    if groups is None:
-        return
-    shape = np.shape(groups)
-    if shape != (n_samples,):
-        raise ValueError(
-            f"groups must hold one demonstration label per sample, of shape "
-            f"({n_samples},); got shape {shape}."
-        )
-
-
 class GMRRegressor(RegressorMixin, BaseEstimator):
     """Gaussian mixture regression (GMR).
 
@@ -458,7 +434,7 @@ class GMRRegressor(RegressorMixin, BaseEstimator):
             dtype=np.float64,
             ensure_min_samples=2,
         )
-        check_groups_length(groups, X.shape[0])
+        check_groups(groups, X.shape[0])
         Y = y.reshape(y.shape[0], -1)
         self.gmm_ = GaussianMixture(
             n_components=self.n_components,

@@ -39,14 +39,13 @@ import numpy as np
 from scipy.linalg import cho_solve
 from scipy.spatial import cKDTree
 from scipy.spatial.distance import cdist
-from sklearn.base import BaseEstimator, RegressorMixin, _fit_context, clone
+from sklearn.base import BaseEstimator, RegressorMixin, clone
 from sklearn.metrics.pairwise import rbf_kernel
 from sklearn.utils import check_random_state
-from sklearn.utils._param_validation import Interval, StrOptions
 from sklearn.utils.validation import check_array, check_is_fitted, validate_data
 
-from ..fuzzy._regressor import check_order
-from ._gmr import GMRRegressor, check_groups_length
+from ..utils import Interval, StrOptions, _fit_context, check_groups, check_order
+from ._gmr import GMRRegressor
 from ._kmp_math import (
     _FREE_OUTPUT_VARIANCE,
     _free_output_covariances,
@@ -268,7 +267,7 @@ class KMPRegressor(RegressorMixin, BaseEstimator):
             dtype=np.float64,
             ensure_min_samples=2,
         )
-        check_groups_length(groups, X.shape[0])
+        check_groups(groups, X.shape[0])
         Y = y.reshape(y.shape[0], -1)
         self.reference_model_ = GMRRegressor(
             n_components=self.n_components,

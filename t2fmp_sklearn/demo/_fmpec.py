@@ -20,8 +20,7 @@ import numpy as np
 import pandas as pd
 
 from ..datasets import make_letter_demos, make_point_cloud
-from ..environment import FMPEC, EnvironmentClassifier
-from ..environment._path_metrics import FREE_MARGIN, regulation_report
+from ..environment import FMPEC, FREE_MARGIN, EnvironmentClassifier, regulation_report
 from ..fuzzy import Type2FuzzyRegressor
 
 #: Rows of the section tables: FMPEC parameters and the colour of the trajectory.
@@ -32,7 +31,7 @@ _VARIANTS = {
     "FMPEC, paper's Step C": ({"regulation": "paper"}, "tab:purple"),
 }
 
-#: Columns of the tables, in order (the report of ``_path_metrics``).
+#: Columns of the tables, in order (the report of ``regulation_report``).
 _COLUMNS = [
     "certified min Γ",
     "converged",
@@ -96,7 +95,7 @@ def _regulate(context, X, y, groups, cloud, clean):
     paths : dict
         Row name -> (trajectory at the evaluation inputs, segment scores).
     table : pandas.DataFrame
-        The measures of :func:`~._path_metrics.regulation_report` per row.
+        The measures of :func:`~t2fmp_sklearn.environment.regulation_report` per row.
     messages : list of str
         Convergence warnings raised.
     """

@@ -8,12 +8,15 @@ Notation: a point cloud ``P`` of ``N_P`` points, ``N_E`` fuzzy clusters with cen
 
 from ._classifier import EnvironmentClassifier, distance_losses
 from ._fmpec import FMPEC, FMPECConvergenceWarning
+from ._path_metrics import FREE_MARGIN, regulation_report
 from ._planes import CollisionPlane
 
 __all__ = [
     "FMPEC",
+    "FREE_MARGIN",
     "CollisionPlane",
     "EnvironmentClassifier",
     "FMPECConvergenceWarning",
     "distance_losses",
+    "regulation_report",
 ]

@@ -1,6 +1,6 @@
 """A certified collision check of a trajectory between its evaluation points.
 
-The classifier of Eq. (29) of [1] is checked point-wise at the evaluation inputs
+The classifier of Eq. (29) of the paper is checked point-wise at the evaluation inputs
 ``s(k)``, which says nothing of the path between them: a thin wall crossed between
 two inputs, or a disc entered by the chord of a coarse sampling, is not seen. This
 module certifies whole segments instead.
@@ -32,11 +32,6 @@ bisected *in the input*: the trajectory is evaluated at the middle input, so the
 polyline converges to the curve (and the tube shrinks four times per halving).
 Bisection stops on every branch when the bound certifies it, when a point in
 collision is found, or at a depth limit (then the segment is not certified).
-
-References
-----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
 """
 
 from typing import NamedTuple
@@ -44,7 +39,7 @@ from typing import NamedTuple
 import numpy as np
 from sklearn.utils import gen_batches
 
-_TINY = np.finfo(np.float64).tiny
+from .._fuzzy_math import TINY
 
 #: Halvings of an evaluation segment before it is declared not certified: a piece
 #: of 1/4096 of the segment.
@@ -100,7 +95,7 @@ def classifier_form(environment):
     TypeError
         If the environment lacks the fitted attributes of the fuzzy classifier.
     """
-    names = ("cluster_centers_", "norm_matrices_", "threshold_", "fuzzifier")
+    names = ("cluster_centers_", "norm_matrices_", "threshold_", "fuzzifier_")
     missing = [name for name in names if not hasattr(environment, name)]
     if missing:
         raise TypeError(
@@ -116,7 +111,7 @@ def classifier_form(environment):
         norm_matrices=norm_matrices,
         norm_bounds=np.sqrt(np.maximum(eigenvalues[:, -1], 0.0)),
         threshold=float(environment.threshold_),
-        fuzzifier=float(environment.fuzzifier),
+        fuzzifier=float(environment.fuzzifier_),
     )
 
 
@@ -159,7 +154,7 @@ def core_surface(form, n_directions=64):
     directions = _unit_directions(n_dims, n_directions * max(1, n_dims - 1))
     eigenvalues, eigenvectors = np.linalg.eigh(form.norm_matrices)
     # x - e = sqrt(λη²) V Λ^(-1/2) u has D = λη² for a unit u.
-    radii = np.sqrt(form.threshold / np.maximum(eigenvalues, _TINY))
+    radii = np.sqrt(form.threshold / np.maximum(eigenvalues, TINY))
     offsets = np.einsum("cij,cj,nj->cni", eigenvectors, radii, directions)
     return (form.centers[:, None, :] + offsets).reshape(-1, n_dims)
 
@@ -182,7 +177,7 @@ def loss_from_distances(distances, fuzzifier):
     loss : ndarray of shape (n_samples,)
     """
     smallest = distances.min(axis=1, keepdims=True)
-    ratio = np.maximum(smallest, _TINY) / np.maximum(distances, _TINY)
+    ratio = np.maximum(smallest, TINY) / np.maximum(distances, TINY)
     total = np.sum(ratio ** (1.0 / (fuzzifier - 1.0)), axis=1)
     return smallest[:, 0] * total ** (1.0 - fuzzifier)
 
@@ -211,7 +206,7 @@ def segment_distance_minima(start, end, form):
     curvature = np.einsum("nci,ni->nc", A_chord, chord)
     slope = np.einsum("nci,nci->nc", A_chord, offset)
     value = np.einsum("nci,nci->nc", A_offset, offset)
-    flat = curvature <= _TINY
+    flat = curvature <= TINY
     tau = np.clip(-slope / np.where(flat, 1.0, curvature), 0.0, 1.0)
     tau[flat] = 0.0
     return np.maximum(value + tau * (2.0 * slope + curvature * tau), 0.0)

@@ -1,6 +1,6 @@
-"""FMPEC: collision avoidance of a T2FMP trajectory, Algorithm 3 of [1].
+"""FMPEC: collision avoidance of a T2FMP trajectory, Algorithm 3 of the paper.
 
-Notation (Section III-C of [1]; ``docs/user_guide/fmpec.rst``): a T2FMP reproduces
+Notation (Section III-C of the paper; ``docs/user_guide/fmpec.rst``): a T2FMP reproduces
 positions ``ξ(s) ∈ R^O`` (``O`` = 2 or 3) along the evaluation inputs ``s(k)``; an
 environment classifier gives ``Γ`` (Eq. (29), ``< 1`` in the collision area);
 ``p_o`` is a known free point (the origin), ``p_s`` the anchor of the shape-keeping
@@ -21,11 +21,6 @@ One iteration:
 - Step D (optional, Eqs. (38)-(39), :mod:`~t2fmp_sklearn.environment._shape`):
   the original trajectory scaled about ``p_s`` by how far Step C moved the middle
   of the colliding segment.
-
-References
-----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
 """
 
 import warnings
@@ -36,15 +31,15 @@ from scipy.spatial import cKDTree
 from sklearn.base import (
     BaseEstimator,
     MetaEstimatorMixin,
+    MultiOutputMixin,
     RegressorMixin,
-    _fit_context,
     clone,
 )
 from sklearn.exceptions import ConvergenceWarning
-from sklearn.utils._param_validation import HasMethods, Interval, StrOptions
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from ..fuzzy import Type2FuzzyRegressor, refit_consequents
+from ..utils import HasMethods, Interval, StrOptions, _fit_context, check_groups
 from ._certification import check_path, classifier_form, core_surface
 from ._classifier import EnvironmentClassifier
 from ._planes import _DEGENERATE, _memberships, colliding_runs, collision_plane
@@ -180,7 +175,7 @@ class _Push:
         )
 
 
-class FMPEC(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
+class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator):
     """Fuzzy movement primitive with environmental constraints (FMPEC).
 
     Learns a T2FMP of positions and regulates it out of the collision area of an
@@ -268,6 +263,9 @@ class FMPEC(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
     estimator_ : Type2FuzzyRegressor
         The regulated T2FMP, with the antecedents of ``original_estimator_``.
         ``predict`` uses it.
+    rules_ : RuleSet
+        The rules of ``estimator_`` (the regulated model of each output), which
+        :meth:`predict` reproduces.
     original_estimator_ : Type2FuzzyRegressor
         The T2FMP fitted to the demonstrations, before regulation.
     environment_ : EnvironmentClassifier
@@ -548,13 +546,7 @@ class FMPEC(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
                 "FMPEC regulates positions: y must have 2 or 3 columns, got shape "
                 f"{y.shape}."
             )
-        if groups is not None:
-            groups = np.asarray(groups)
-            if groups.shape != (X.shape[0],):
-                raise ValueError(
-                    f"groups must have shape ({X.shape[0]},), got {groups.shape}."
-                )
-        return X, y, groups
+        return X, y, check_groups(groups, X.shape[0])
 
     def _fitted_estimator(self, X, y, groups):
         """A clone of the T2FMP fitted to the data (``consequent`` set on it)."""
@@ -652,6 +644,7 @@ class FMPEC(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
     def _set_result(self, regressor, trajectory, check, planes, n_iter, scale, stop):
         """The fitted attributes of the regulation, and the warning of a failure."""
         self.estimator_ = regressor
+        self.rules_ = regressor.rules_
         self.trajectory_ = trajectory
         self.scores_ = check.scores
         self.segment_scores_ = check.segment_scores
@@ -693,6 +686,5 @@ class FMPEC(MetaEstimatorMixin, RegressorMixin, BaseEstimator):
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()
-        tags.target_tags.multi_output = True
-        tags.target_tags.single_output = False
+        tags.target_tags.single_output = False  # 2 or 3 position columns
         return tags

@@ -98,7 +98,11 @@ def free_deviation(learnt, regulated, clean, margin=FREE_MARGIN):
 
 
 def regulation_report(fmpec, clean, regressor=None, learnt=None):
-    """The measures of one trajectory of a fitted FMPEC (module docstring).
+    """How well a fitted FMPEC avoided the obstacle, and what it cost the path.
+
+    The trajectory is sampled on 2 001 inputs over the range of the evaluation
+    inputs and compared with the learnt one (``W`` is the learnt path's largest
+    extent along an output axis).
 
     Parameters
     ----------
@@ -116,6 +120,20 @@ def regulation_report(fmpec, clean, regressor=None, learnt=None):
     Returns
     -------
     report : dict
+        ``"certified"`` (bool) and ``"certified min Γ"``: the certified check of the
+        path against the environment between the evaluation inputs;
+        ``"min Γ at points"``: the smallest Γ of Eq. (29) at the evaluation inputs;
+        ``"clearance"``: the smallest distance of the path to ``clean``;
+        ``"free part moved / W"``: the largest deviation from the learnt path where
+        that is at least :data:`FREE_MARGIN` ``· W`` from ``clean``;
+        ``"max change / W"``: the largest deviation anywhere;
+        ``"length ratio"``: length of the path over the learnt one;
+        ``"self-crossings"`` and ``"self-crossings (learnt)"``: crossings of each
+        path with itself in the plane of the learnt path's principal axes;
+        ``"velocity ratio"``, ``"acceleration ratio"``, ``"RMS acceleration"`` and
+        ``"RMS jerk"``: the :func:`~t2fmp_sklearn.metrics.refinement_test` of the
+        path's ``predict`` (ratios near 4 for a C² path);
+        ``"segment scores"``: the certified smallest Γ per segment.
     """
     regressor = fmpec.estimator_ if regressor is None else regressor
     learnt_model = fmpec.original_estimator_ if learnt is None else learnt

@@ -1,4 +1,4 @@
-"""Steps A and B of FMPEC (Algorithm 3 of [1]): the colliding segment and its plane.
+"""Steps A and B of FMPEC (Algorithm 3): the colliding segment and its plane.
 
 Step A finds the colliding segments ``[a, b]`` of the checked trajectory (one per
 separate collision, :func:`colliding_runs`) and, for every output model ``r``, the
@@ -9,18 +9,11 @@ plane ``Λ0`` through the origin ``p_o``, ``ξ(a)`` and ``ξ(b)``, and ``Λc``
 ``β`` is a unit vector pointing to ``p_o``'s side, so ``γ = ε - ψ`` and
 ``βᵀx + γ > 0`` on that side: the intent of Eqs. (31)-(32), whose printed signs did
 not survive.
-
-References
-----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
 """
 
 from typing import NamedTuple
 
 import numpy as np
-
-from ..fuzzy._model import type2_weights
 
 #: Relative size below which a vector of the plane construction counts as zero.
 _DEGENERATE = 1e-9
@@ -71,7 +64,8 @@ class CollisionPlane(NamedTuple):
 
 def _memberships(regressor, X):
     """Type-1 memberships (Eq. (15)) of every output model, rule-major."""
-    return [type2_weights(model, X)[0] for model in regressor.models_]
+    memberships = regressor.rules_.memberships(X)
+    return [memberships[r, : m.n_rules] for r, m in enumerate(regressor.rules_)]
 
 
 def _segment_rules(memberships, first, last, threshold):

@@ -3,7 +3,7 @@
 FMPEC's default regulation (``regulation="minimal"``). The learnt T2FMP keeps its
 antecedents, and its consequents change by the least amount that puts the
 colliding part of the trajectory on the origin's side of the planes ``Λc`` of
-Steps B-C of [1]:
+Steps B-C:
 
 - the lower and upper local models of every rule ``l`` of every output model ``r``
   move by coefficient vectors ``Δ̲_rl`` and ``Δ̄_rl``, so that the output of
@@ -30,18 +30,15 @@ Steps B-C of [1]:
 The ends are eliminated beforehand (a null space) and the variables whitened by
 the objective's Cholesky factor, so that what is left is a least-distance program
 ``min ½‖y‖² s.t. M y >= d``, solved exactly by Lawson and Hanson's reduction to
-non-negative least squares ([2], :func:`scipy.optimize.nnls`). Inputs are
+non-negative least squares ([1], :func:`scipy.optimize.nnls`). Inputs are
 standardised: the result does not depend on an offset of the input.
 
 References
 ----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
-.. [2] C. L. Lawson, R. J. Hanson, "Solving Least Squares Problems", SIAM, 1995
+.. [1] C. L. Lawson, R. J. Hanson, "Solving Least Squares Problems", SIAM, 1995
    (ch. 23: least distance programming).
 """
 
-import copy
 from typing import NamedTuple
 
 import numpy as np
@@ -49,8 +46,7 @@ import scipy.linalg
 import scipy.optimize
 from scipy.spatial import cKDTree
 
-from ..cluster._gk import standardization
-from ..fuzzy._model import ModelStack
+from .._fuzzy_math import standardization
 
 #: Reference inputs of the objective: at least this many along the trajectory.
 _MIN_REFERENCE = 256
@@ -149,7 +145,6 @@ class ChangeBasis:
             for a, b in zip(np.cumsum([0, *sizes[:-1]]), np.cumsum(sizes), strict=True)
         ]
         self.n_vars = int(sum(sizes))
-        self._stack = ModelStack(regressor.models_)
 
     def designs(self, X):
         """``B_r`` with ``δξ_r(X) = B_r Δ_r`` for every output.
@@ -163,7 +158,7 @@ class ChangeBasis:
         designs : list of ndarray of shape (n, n_rules_r * 2 * (n_inputs + 1))
             Columns ordered (rule, lower or upper, coefficient).
         """
-        _, bounds, totals = self._stack.intervals(X)
+        _, bounds, totals = self.regressor.rules_.intervals(X)
         weights = 0.5 * bounds / totals  # (2, n_models, n_rules_max, n)
         z = np.c_[np.ones(X.shape[0]), (X - self.mean) / self.scale]
         return [
@@ -199,8 +194,10 @@ class ChangeBasis:
         ]
 
     def apply(self, x):
-        """A copy of the regressor with the changes ``x`` added to its rules."""
-        models = list(self.regressor.models_)
+        """A fitted regressor like the learnt one, the changes ``x`` added to its
+        rules."""
+        learnt = self.regressor.rules_
+        models = list(learnt.models)
         for r, change in enumerate(self.original_coef(x)):
             rules = self.rules[r]
             if rules.size == 0:
@@ -209,10 +206,7 @@ class ChangeBasis:
             lower[rules] += change[:, 0]
             upper[rules] += change[:, 1]
             models[r] = models[r]._replace(lower_coef=lower, upper_coef=upper)
-        regulated = copy.copy(self.regressor)
-        regulated.models_ = models
-        regulated._stack = ModelStack(models)
-        return regulated
+        return self.regressor.with_rules(learnt.with_coefficients(models))
 
 
 def _pinned_null_space(basis, pinned):
@@ -232,7 +226,7 @@ def _estimator_rows(basis, constraints, input_range):
     C, d = [np.empty((0, basis.n_vars))], [np.empty(0)]
     for constraint in constraints:
         r = int(constraint.output)
-        model = basis.regressor.models_[r]
+        model = basis.regressor.rules_[r]
         rules, A, b, bound = constraint.rows(n_inputs, model.n_rules, input_range)
         sides = {"lower": (0,), "upper": (1,), "both": (0, 1)}[bound]
         for position, rule in enumerate(basis.rules[r].tolist()):
@@ -251,7 +245,7 @@ def _estimator_rows(basis, constraints, input_range):
 def least_distance(M, d):
     """``min ½‖y‖² s.t. M y >= d``, exactly, by non-negative least squares.
 
-    Lawson and Hanson's reduction of a least-distance program ([2], ch. 23): with
+    Lawson and Hanson's reduction of a least-distance program ([1], ch. 23): with
     ``E = [Mᵀ; dᵀ]`` and ``f = (0, ..., 0, 1)``, the residual ``r = E u - f`` of
     the non-negative least squares ``min ‖E u - f‖, u >= 0`` gives the solution
     ``y = -r[:-1] / r[-1]``, and ``r = 0`` means that no ``y`` meets the rows.
@@ -310,7 +304,7 @@ class MinimalRegulation:
     ):
         reference = reference_inputs(inputs)
         self.basis = ChangeBasis(
-            regressor, [np.arange(m.n_rules) for m in regressor.models_], reference
+            regressor, [np.arange(m.n_rules) for m in regressor.rules_], reference
         )
         self.learnt = regressor.predict(reference)
         self.extent = float(np.ptp(self.learnt, axis=0).max())

@@ -1,21 +1,13 @@
-"""Step D of FMPEC (Eqs. (38)-(39) of [1]): the shape-keeping scale.
+"""Step D of FMPEC (Eqs. (38)-(39) of the paper): the shape-keeping scale.
 
 The regulated trajectory is the original one scaled about the anchor ``p_s`` by the
 ``ω`` that takes its point nearest the middle of the colliding segment to where the
 regulation (Step C) moved it. The scaled trajectory is itself a T2FMP
 (:func:`_scaled_regressor`), so that it can be queried at any input.
-
-References
-----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
 """
-
-import copy
 
 import numpy as np
 
-from ..fuzzy._model import ModelStack
 from ._planes import _DEGENERATE
 
 #: Smallest scale ``ω`` of Eq. (38) (its constraint ``ω > 0``).
@@ -99,11 +91,7 @@ def _scaled_model(model, scale, anchor):
 
 
 def _scaled_regressor(regressor, scale, anchor):
-    """A copy of a fitted T2FMP whose trajectory is scaled about ``anchor``."""
-    scaled = copy.copy(regressor)
-    scaled.models_ = [
-        _scaled_model(model, scale, anchor[r])
-        for r, model in enumerate(regressor.models_)
-    ]
-    scaled._stack = ModelStack(scaled.models_)
-    return scaled
+    """A fitted T2FMP like ``regressor`` whose trajectory is scaled about ``anchor``."""
+    rules = regressor.rules_
+    scaled = [_scaled_model(model, scale, anchor[r]) for r, model in enumerate(rules)]
+    return regressor.with_rules(rules.with_models(scaled))

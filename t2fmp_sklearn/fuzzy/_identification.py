@@ -1,4 +1,4 @@
-"""Identification of one output model of the T2FMP, Algorithm 1 of [1].
+"""Identification of one output model of the T2FMP, Algorithm 1.
 
 The steps, for the model of output ``r``:
 
@@ -8,20 +8,8 @@ The steps, for the model of output ``r``:
 4. consequents by weighted least squares (Eq. (12)), or under linear constraints
    (Eqs. (13)-(14), cvxpy + Clarabel).
 
-Units. Every step runs on standardised data, ``z = (s - m_s) / σ_s`` per input
-and ``w = (ξ_r - m_r) / σ_r`` (a :class:`DataUnits` per output), and the model is
-then stated in the units of the data by an exact map (:func:`to_data_units`): the
-memberships are ratios of distances, unchanged when every distance is scaled by
-one factor, and the coefficients map linearly. So the fit does not depend on the
-units or origin of the data (seconds or milliseconds, a time stamp of 1.7e9 s,
-metres or millimetres), and the ridge and solver tolerances act on numbers of
-order one.
-
-References
-----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
-.. [2] R. Babuška, "Fuzzy Modeling for Control", Kluwer, 1998.
+Every step runs on standardised data (:mod:`~t2fmp_sklearn.fuzzy._units`), the
+model being then stated in the units of the data by an exact map.
 """
 
 import warnings
@@ -30,218 +18,22 @@ from typing import NamedTuple
 import numpy as np
 import scipy.linalg
 
-from ..cluster._gk import check_representable, gustafson_kessel, standardization
-from ._constraints import _opposite_pairs, reduce_rows, solve_constrained_lsq
-from ._model import (
-    Type2FuzzyModel,
-    antecedent_norms,
+from ._consequents import (
     cholesky_objective,
     global_consequents,
     global_design,
     local_consequents,
+)
+from ._constraints import _opposite_pairs, reduce_rows, solve_constrained_lsq
+from ._model import (
+    Type2FuzzyModel,
+    antecedent_norms,
     membership_softening,
     membership_spread,
     output_spread,
     type2_weights,
 )
-
-
-class DataUnits(NamedTuple):
-    """Origin and unit of the inputs and of one output: ``z = (s - x_mean) /
-    x_scale``, ``w = (ξ - y_mean) / y_scale``.
-
-    Attributes
-    ----------
-    x_mean, x_scale : ndarray of shape (n_inputs,)
-    y_mean, y_scale : float
-    """
-
-    x_mean: np.ndarray
-    x_scale: np.ndarray
-    y_mean: float
-    y_scale: float
-
-
-def data_units(X, Y):
-    """The :class:`DataUnits` of every output column, after a representability check.
-
-    Parameters
-    ----------
-    X : ndarray of shape (n_samples, n_inputs)
-    Y : ndarray of shape (n_samples, n_outputs)
-
-    Returns
-    -------
-    units : list of DataUnits
-        One per output.
-
-    Raises
-    ------
-    ValueError
-        If the spread of a column of ``X`` or ``Y`` has no normal float64 square
-        (:func:`~t2fmp_sklearn.cluster._gk.check_representable`).
-    """
-    x_mean, x_scale = standardization(X)
-    y_mean, y_scale = standardization(Y)
-    check_representable(x_scale, "X")
-    check_representable(y_scale, "y")
-    return [
-        DataUnits(x_mean, x_scale, float(m), float(s))
-        for m, s in zip(y_mean, y_scale, strict=True)
-    ]
-
-
-def _input_transform(mean, scale):
-    """``T`` with ``a_original = T a_standardised`` for ``a = [a_0, a_1..a_I]``."""
-    n_inputs = mean.size
-    T = np.zeros((n_inputs + 1, n_inputs + 1))
-    T[0, 0] = 1.0
-    T[0, 1:] = -mean / scale
-    T[1:, 1:] = np.diag(1.0 / scale)
-    return T
-
-
-def _log_gain(scale):
-    """``log det(S)^(2/d)`` of the diagonal ``S = diag(scale)``, overflow-free."""
-    return 2.0 * float(np.mean(np.log(scale)))
-
-
-def coefficients_to_data_units(coef, units):
-    """Coefficients ``[a_0, a_1..a_I]`` on ``z`` and ``w`` in the data's units.
-
-    Parameters
-    ----------
-    coef : ndarray of shape (n_rules, n_inputs + 1)
-    units : DataUnits
-
-    Returns
-    -------
-    coef : ndarray of shape (n_rules, n_inputs + 1)
-    """
-    mapped = units.y_scale * (coef @ _input_transform(units.x_mean, units.x_scale).T)
-    mapped[:, 0] += units.y_mean
-    return mapped
-
-
-def to_data_units(model, units, antecedent):
-    """A model identified on standardised data, stated in the data's units.
-
-    With ``S = diag(σ_s, σ_r)`` and ``m = [m_s; m_r]``: centres ``m + S c``,
-    covariances ``S F S``, norm matrices ``det(S)^(2/d) S⁻¹ A S⁻¹`` (so that
-    ``det A = ρ`` still, Eq. (6)), and the input norms ``Â`` and softenings ``δ``
-    scaled by the gain their definition implies (``det(S)^(2/d)`` for
-    ``antecedent="paper"``, ``det(S_s)^(2/I)`` for the marginal norm): every
-    squared input distance of Eq. (15) then scales by one factor, which the
-    memberships do not see.
-
-    Parameters
-    ----------
-    model : Type2FuzzyModel
-        Identified on ``z`` and ``w``.
-    units : DataUnits
-    antecedent : {"marginal", "paper"}
-
-    Returns
-    -------
-    model : Type2FuzzyModel
-
-    Raises
-    ------
-    ValueError
-        If the mapped model does not fit in float64.
-    """
-    shift = np.append(units.x_mean, units.y_mean)
-    scale = np.append(units.x_scale, units.y_scale)
-    outer = np.outer(scale, scale)
-    joint = _log_gain(scale)
-    inputs = joint if antecedent == "paper" else _log_gain(units.x_scale)
-    with np.errstate(over="ignore", under="ignore"):
-        mapped = model._replace(
-            centers=shift + model.centers * scale,
-            covariances=model.covariances * outer,
-            norm_matrices=model.norm_matrices * (np.exp(joint) / outer),
-            input_norms=model.input_norms
-            * (np.exp(inputs) / outer[:-1, :-1]),
-            softening=None
-            if model.softening is None
-            else model.softening * np.exp(inputs),
-            lower_coef=coefficients_to_data_units(model.lower_coef, units),
-            upper_coef=coefficients_to_data_units(model.upper_coef, units),
-        )
-    arrays = [np.asarray(v) for v in mapped if isinstance(v, np.ndarray)]
-    if not all(np.all(np.isfinite(a)) for a in arrays):
-        raise ValueError(
-            "The fitted model does not fit in float64 in the units of the data "
-            "(an overflow when mapping it back from standardised units); express "
-            "X and y in other units."
-        )
-    return mapped
-
-
-def to_standard_units(model, units):
-    """The antecedents of a model in the data's units, on standardised data.
-
-    The inverse map of :func:`to_data_units` for the centres, covariances and norms
-    (with the marginal gain for the input norms and softenings, which leaves the
-    memberships of Eq. (15) unchanged whatever norm the model uses); the
-    coefficients are kept as they are.
-
-    Parameters
-    ----------
-    model : Type2FuzzyModel
-    units : DataUnits
-
-    Returns
-    -------
-    model : Type2FuzzyModel
-    """
-    shift = np.append(units.x_mean, units.y_mean)
-    scale = np.append(units.x_scale, units.y_scale)
-    outer = np.outer(scale, scale)
-    inputs = np.exp(-_log_gain(units.x_scale))
-    return model._replace(
-        centers=(model.centers - shift) / scale,
-        covariances=model.covariances / outer,
-        norm_matrices=model.norm_matrices * (outer * np.exp(-_log_gain(scale))),
-        input_norms=model.input_norms * (outer[:-1, :-1] * inputs),
-        softening=None if model.softening is None else model.softening * inputs,
-    )
-
-
-def inputs_to_standard(model, x_mean, x_scale):
-    """The same model on standardised inputs ``z = (s - x_mean) / x_scale``.
-
-    Its reproduction at ``z`` equals the model's at ``s`` (outputs in the data's
-    units): centres' inputs ``(c_s - m) / σ``, coefficients ``b_0 = a_0 + a_s · m``,
-    ``b_i = a_i σ_i``, and input norms ``S Â S`` and softenings scaled by
-    ``det(S)^(-2/I)``, which leaves the memberships of Eq. (15) unchanged and keeps
-    the distances of order one. Derivatives in ``z`` are those in ``s`` times
-    ``σ`` (:meth:`Type2FuzzyRegressor.predict_derivatives`).
-
-    Parameters
-    ----------
-    model : Type2FuzzyModel
-    x_mean, x_scale : ndarray of shape (n_inputs,)
-
-    Returns
-    -------
-    model : Type2FuzzyModel
-    """
-    n_inputs = x_mean.size
-    gain = np.exp(-_log_gain(x_scale))
-    inverse = np.zeros((n_inputs + 1, n_inputs + 1))  # b = T⁻¹ a
-    inverse[0, 0] = 1.0
-    inverse[0, 1:] = x_mean
-    inverse[1:, 1:] = np.diag(x_scale)
-    centers = model.centers.copy()
-    centers[:, :n_inputs] = (centers[:, :n_inputs] - x_mean) / x_scale
-    return model._replace(
-        centers=centers,
-        input_norms=model.input_norms * (np.outer(x_scale, x_scale) * gain),
-        softening=None if model.softening is None else model.softening * gain,
-        lower_coef=model.lower_coef @ inverse.T,
-        upper_coef=model.upper_coef @ inverse.T,
-    )
+from ._units import input_transform
 
 
 def demonstration_alignment(X, groups):
@@ -368,7 +160,7 @@ def constraint_rows(constraints, n_rules, input_range, units):
     """
     n_inputs = units.x_mean.size
     p = n_inputs + 1
-    transform = units.y_scale * _input_transform(units.x_mean, units.x_scale)
+    transform = units.y_scale * input_transform(units.x_mean, units.x_scale)
     empty = (np.empty((0, p)), np.empty(0))
     per_rule = {}
     for constraint in constraints:
@@ -386,7 +178,51 @@ def constraint_rows(constraints, n_rules, input_range, units):
     return per_rule
 
 
-def fit_output(Z, target, alignment, sample_weight, per_rule, params, seed):
+class IdentificationOptions(NamedTuple):
+    """The choices of the identification of one output model, Eqs. (8)-(14).
+
+    The parameters of :class:`~t2fmp_sklearn.Type2FuzzyRegressor` of the same
+    names (documented there).
+
+    Attributes
+    ----------
+    membership_spread : "auto" or float
+        ``Δμ``: Eq. (8), or one value for every rule.
+    output_spread : bool
+        Whether the data of Eq. (11) are spread by ``Δξ`` of Eq. (10).
+    antecedent : {"marginal", "paper"}
+        The input norm ``Â_l`` of Eq. (15).
+    interval : {"proportional", "smooth-clip", "clip"}
+        The interval memberships of Eqs. (9) and (16).
+    softening : float
+        ``κ`` of the softened distances of Eq. (15).
+    consequent : {"global", "local"}
+        The estimation of the coefficients.
+    solver_options : dict or None
+        Keyword arguments of ``cvxpy.Problem.solve`` (Eqs. (13)-(14)).
+    """
+
+    membership_spread: str | float
+    output_spread: bool
+    antecedent: str
+    interval: str
+    softening: float
+    consequent: str
+    solver_options: dict | None
+
+
+def fit_output(
+    Z,
+    target,
+    clusterer,
+    seed,
+    *,
+    alignment,
+    sample_weight,
+    per_rule,
+    options,
+    output,
+):
     """Identify the type-2 fuzzy model of one output on standardised data.
 
     Parameters
@@ -395,15 +231,20 @@ def fit_output(Z, target, alignment, sample_weight, per_rule, params, seed):
         Standardised inputs.
     target : ndarray of shape (n_samples,)
         Standardised output.
+    clusterer : GKClustering
+        The configured antecedent clustering (Eqs. (4)-(7)); its ``fuzzifier`` is
+        the ``m`` of Eq. (15).
+    seed : int
+        Seeds the clustering.
     alignment : ndarray of shape (n_samples,) or None
         Labels of Eq. (8) (None for a fixed ``membership_spread``).
     sample_weight : ndarray of shape (n_samples,) or None
     per_rule : dict
         Constraint rows of the constrained rules (:func:`constraint_rows`, for
         ``n_clusters`` rules).
-    params : dict
-        The estimator's identification parameters and ``output``.
-    seed : int
+    options : IdentificationOptions
+    output : int
+        The index of the output, named in messages.
 
     Returns
     -------
@@ -414,43 +255,35 @@ def fit_output(Z, target, alignment, sample_weight, per_rule, params, seed):
     """
     n_inputs = Z.shape[1]
     p = n_inputs + 1
-    gk = gustafson_kessel(
+    gk = clusterer._cluster(
         np.c_[Z, target],
-        params["n_clusters"],
-        fuzzifier=params["fuzzifier"],
-        max_iter=params["max_iter"],
-        tol=params["tol"],
-        init=params["init"],
-        n_init=params["n_init"],
-        covariance_blend=params["covariance_blend"],
-        max_condition=params["max_condition"],
-        accelerate=params["accelerate"],
-        sample_weight=sample_weight,
-        random_state=seed,
+        sample_weight,
+        seed,
+        subject=f"output {output} of Type2FuzzyRegressor",
     )
     n_rules = gk.centers.shape[0]
     memberships = gk.memberships  # (n_samples, n_rules), Eq. (5) on d_r(k)
-    if params["membership_spread"] == "auto":
+    if options.membership_spread == "auto":
         spread = membership_spread(memberships, alignment)  # Eq. (8)
     else:
-        spread = np.full(n_rules, float(params["membership_spread"]))
+        spread = np.full(n_rules, float(options.membership_spread))
     antecedents = Type2FuzzyModel(
         centers=gk.centers,
         covariances=gk.covariances,
         norm_matrices=gk.norm_matrices,
         input_norms=antecedent_norms(
-            gk.covariances, gk.norm_matrices, n_inputs, params["antecedent"]
+            gk.covariances, gk.norm_matrices, n_inputs, options.antecedent
         ),
         membership_spread=spread,
         lower_coef=np.zeros((n_rules, p)),
         upper_coef=np.zeros((n_rules, p)),
         pinned=np.zeros(n_rules, dtype=bool),
-        fuzzifier=params["fuzzifier"],
-        interval=params["interval"],
+        fuzzifier=clusterer.fuzzifier,
+        interval=options.interval,
         softening=None,
     )
     antecedents = antecedents._replace(
-        softening=membership_softening(antecedents, params["softening"])
+        softening=membership_softening(antecedents, options.softening)
     )
     lower, upper = fit_consequents(
         antecedents,
@@ -459,12 +292,15 @@ def fit_output(Z, target, alignment, sample_weight, per_rule, params, seed):
         memberships,
         sample_weight,
         per_rule,
-        params,
+        options,
+        output=output,
     )
     return antecedents._replace(lower_coef=lower, upper_coef=upper), gk
 
 
-def fit_consequents(model, Z, target, memberships, sample_weight, per_rule, params):
+def fit_consequents(
+    model, Z, target, memberships, sample_weight, per_rule, options, *, output
+):
     """The consequents of one output model on given antecedents, Eqs. (10)-(14).
 
     Parameters
@@ -480,8 +316,10 @@ def fit_consequents(model, Z, target, memberships, sample_weight, per_rule, para
     sample_weight : ndarray of shape (n_samples,) or None
     per_rule : dict
         Constraint rows of the constrained rules (:func:`constraint_rows`).
-    params : dict
-        ``output_spread``, ``consequent``, ``solver_options``, ``output``.
+    options : IdentificationOptions
+        ``output_spread``, ``consequent`` and ``solver_options`` are used.
+    output : int
+        The index of the output, named in messages.
 
     Returns
     -------
@@ -489,19 +327,19 @@ def fit_consequents(model, Z, target, memberships, sample_weight, per_rule, para
         On standardised inputs and output.
     """
     n_samples, n_inputs = Z.shape
-    p = n_inputs + 1
     xi_spread = (
         output_spread(memberships, model.covariances)  # Eq. (10)
-        if params["output_spread"]
+        if options.output_spread
         else np.zeros(n_samples)
     )
     regressors = np.c_[np.ones(n_samples), Z]
     weights = (
         memberships if sample_weight is None else memberships * sample_weight[:, None]
     )
-    if params["consequent"] == "local":
+    solver = _Solver(options.solver_options, output)
+    if options.consequent == "local":
         return _local_coefficients(
-            regressors, weights, target, xi_spread, per_rule, params, p
+            regressors, weights, target, xi_spread, per_rule, solver
         )
     return _global_coefficients(
         model,
@@ -512,12 +350,18 @@ def fit_consequents(model, Z, target, memberships, sample_weight, per_rule, para
         xi_spread,
         sample_weight,
         per_rule,
-        params,
-        p,
+        solver,
     )
 
 
-def _solve_jointly(problems, rules, p, solver_options, output):
+class _Solver(NamedTuple):
+    """How the constrained problems of one output are solved and named."""
+
+    options: dict | None  # keyword arguments of cvxpy.Problem.solve
+    output: int
+
+
+def _solve_jointly(problems, rules, p, solver):
     """Solve block-separable rule problems as one; None if infeasible.
 
     ``problems`` maps rule -> (P, q, C, d). Returns rule -> solution.
@@ -537,23 +381,23 @@ def _solve_jointly(problems, rules, p, solver_options, output):
         q,
         np.vstack(C_parts),
         np.concatenate(d_parts),
-        solver_options=solver_options,
-        describe=f"output {output}, rules {list(rules)}",
+        solver_options=solver.options,
+        describe=f"output {solver.output}, rules {list(rules)}",
     )
     if x is None:
         return None
     return {rule: x[i * p : (i + 1) * p] for i, rule in enumerate(rules)}
 
 
-def _infeasible_rules(problems, rules, solver_options, output):
+def _infeasible_rules(problems, rules, solver):
     """The rules whose own constrained problem has no solution."""
     bad = []
     for rule in rules:
         P, q, C, d = problems[rule]
-        describe = f"output {output}, rule {rule}"
+        describe = f"output {solver.output}, rule {rule}"
         if reduce_rows(C, d)[2] or (
             solve_constrained_lsq(
-                P, q, C, d, solver_options=solver_options, describe=describe
+                P, q, C, d, solver_options=solver.options, describe=describe
             )
             is None
         ):
@@ -561,14 +405,14 @@ def _infeasible_rules(problems, rules, solver_options, output):
     return bad
 
 
-def _solve_rules(problems, rules, p, solver_options, output):
+def _solve_rules(problems, rules, p, solver):
     """:func:`_solve_jointly`, raising a ValueError that names the infeasible rules."""
-    solution = _solve_jointly(problems, rules, p, solver_options, output)
+    solution = _solve_jointly(problems, rules, p, solver)
     if solution is None:
-        bad = _infeasible_rules(problems, rules, solver_options, output)
+        bad = _infeasible_rules(problems, rules, solver)
         raise ValueError(
-            f"The constraints of output {output} are infeasible for rule(s) {bad} "
-            "(no local model satisfies them all)."
+            f"The constraints of output {solver.output} are infeasible for rule(s) "
+            f"{bad} (no local model satisfies them all)."
         )
     return solution
 
@@ -579,7 +423,7 @@ def _feasibility_problems(per_rule, rules, p):
     return {r: (np.eye(p), np.zeros(p), *_rule_rows(per_rule, r, p)) for r in rules}
 
 
-def _check_consistent(per_rule, rules, p, solver_options, output):
+def _check_consistent(per_rule, rules, p, solver):
     """Raise if some rule's lower and upper rows admit no common local model.
 
     A lower bound above an upper one (``a̲ · [1; s] >= 5`` and ``ā · [1; s] <= 0``)
@@ -598,11 +442,11 @@ def _check_consistent(per_rule, rules, p, solver_options, output):
     if not mixed:
         return
     problems = _feasibility_problems(per_rule, mixed, p)
-    if _solve_jointly(problems, mixed, p, solver_options, output) is None:
-        bad = _infeasible_rules(problems, mixed, solver_options, output)
+    if _solve_jointly(problems, mixed, p, solver) is None:
+        bad = _infeasible_rules(problems, mixed, solver)
         raise ValueError(
-            f"The lower and upper constraints of output {output} contradict each "
-            f"other for rule(s) {bad}: no local model satisfies both, so the "
+            f"The lower and upper constraints of output {solver.output} contradict "
+            f"each other for rule(s) {bad}: no local model satisfies both, so the "
             "interval of the rule's output would be inverted."
         )
 
@@ -614,14 +458,15 @@ def _local_problem(regressors, weights, target):
     return cholesky_objective(gram, rhs)
 
 
-def _local_coefficients(regressors, weights, target, xi_spread, per_rule, params, p):
+def _local_coefficients(regressors, weights, target, xi_spread, per_rule, solver):
     """Eqs. (11)-(12), or (13)-(14) for the constrained rules (paper's estimation)."""
+    p = regressors.shape[1]
     lower = local_consequents(regressors, weights, target - xi_spread)
     upper = local_consequents(regressors, weights, target + xi_spread)
     rules = sorted(per_rule)
     if not rules:
         return lower, upper
-    _check_consistent(per_rule, rules, p, params["solver_options"], params["output"])
+    _check_consistent(per_rule, rules, p, solver)
     problems = {}
     for rule in rules:
         (C_lo, d_lo), (C_up, d_up) = per_rule[rule]
@@ -637,16 +482,14 @@ def _local_coefficients(regressors, weights, target, xi_spread, per_rule, params
             C,
             np.concatenate([d_lo, d_up]),
         )
-    solution = _solve_rules(
-        problems, rules, 2 * p, params["solver_options"], params["output"]
-    )
+    solution = _solve_rules(problems, rules, 2 * p, solver)
     for rule, x in solution.items():
         lower[rule], upper[rule] = x[:p], x[p:]
     return lower, upper
 
 
 def _global_coefficients(
-    model, Z, regressors, weights, target, xi_spread, sample_weight, per_rule, params, p
+    model, Z, regressors, weights, target, xi_spread, sample_weight, per_rule, solver
 ):
     """Centres by least squares on the type-reduced output, spreads by Eq. (12).
 
@@ -655,6 +498,7 @@ def _global_coefficients(
     closest to the local estimate of Eq. (12) such that ``a ± δ`` satisfy them
     (``δ = 0`` is feasible once the centres are).
     """
+    p = regressors.shape[1]
     delta = local_consequents(regressors, weights, xi_spread)
     _, lower_w, upper_w = type2_weights(model, Z)
     lower_design_t, upper_design_t = global_design(regressors, lower_w, upper_w)
@@ -665,7 +509,7 @@ def _global_coefficients(
     rules = sorted(per_rule)
     if not rules:
         return centre - delta, centre + delta
-    centre = _constrained_centres(gram, rhs, per_rule, rules, centre.shape[0], params)
+    centre = _constrained_centres(gram, rhs, per_rule, rules, centre.shape[0], solver)
     problems = {
         rule: (
             *_local_problem(regressors, weights[:, rule], xi_spread),
@@ -673,15 +517,13 @@ def _global_coefficients(
         )
         for rule in rules
     }
-    solution = _solve_rules(
-        problems, rules, p, params["solver_options"], params["output"]
-    )
+    solution = _solve_rules(problems, rules, p, solver)
     for rule, x in solution.items():
         delta[rule] = x
     return centre - delta, centre + delta
 
 
-def _constrained_centres(gram, rhs, per_rule, rules, n_rules, params):
+def _constrained_centres(gram, rhs, per_rule, rules, n_rules, solver):
     """The centre coefficients of all rules under every row of both bounds."""
     p = per_rule[rules[0]][0][0].shape[1]
     P, q = cholesky_objective(gram, rhs)
@@ -693,16 +535,14 @@ def _constrained_centres(gram, rhs, per_rule, rules, n_rules, params):
         q,
         np.vstack([C_lo, C_up]),
         np.concatenate([d_lo, d_up]),
-        solver_options=params["solver_options"],
-        describe=f"output {params['output']} (centres of all rules)",
+        solver_options=solver.options,
+        describe=f"output {solver.output} (centres of all rules)",
     )
     if x is None:
         problems = _feasibility_problems(per_rule, rules, p)
-        bad = _infeasible_rules(
-            problems, rules, params["solver_options"], params["output"]
-        )
+        bad = _infeasible_rules(problems, rules, solver)
         raise ValueError(
-            f"The constraints of output {params['output']} are infeasible for "
+            f"The constraints of output {solver.output} are infeasible for "
             f"rule(s) {bad} (no local model satisfies them all, or the lower and "
             "upper constraints of a rule contradict each other)."
         )

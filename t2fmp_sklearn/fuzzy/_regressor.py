@@ -1,57 +1,51 @@
 """Type2FuzzyRegressor: the T2FMP, one interval type-2 fuzzy model per output.
 
-Identification (Algorithm 1 of [1], :mod:`~t2fmp_sklearn.fuzzy._identification`) of
-the model of output ``r``:
-
-1. G-K clustering of ``d_r(k) = [s(k); ξ_r(k)]`` (Eqs. (4)-(7));
-2. membership spreads ``Δμ_l`` from the aligned demonstrations (Eq. (8));
-3. output spreads ``Δξ(k)`` (Eq. (10)) and the lower/upper data of Eq. (11);
-4. consequents by weighted least squares (Eq. (12)), or under linear constraints
-   (Eqs. (13)-(14), cvxpy + Clarabel).
-
-Reproduction: Eqs. (15)-(18), and the band of Eq. (19).
-
-References
-----------
-.. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-   Imitation Learning", IEEE Transactions on Robotics.
-.. [2] R. Babuška, "Fuzzy Modeling for Control", Kluwer, 1998.
+The estimator validates, orders and standardises the data, then identifies the
+model of every output by Algorithm 1 (the steps are in
+:mod:`~t2fmp_sklearn.fuzzy._identification`) and reproduces them by Eqs. (15)-(19)
+(:class:`~t2fmp_sklearn.fuzzy.RuleSet`). :func:`refit_consequents` identifies the
+consequents again on fixed antecedents.
 """
 
-import copy
 import warnings
 from numbers import Integral, Real
 
 import numpy as np
-from sklearn.base import BaseEstimator, RegressorMixin, _fit_context
-from sklearn.exceptions import ConvergenceWarning
+from sklearn.base import BaseEstimator, RegressorMixin, clone
 from sklearn.utils import check_random_state
-from sklearn.utils._param_validation import Interval, StrOptions
-from sklearn.utils.validation import (
-    _check_sample_weight,
-    check_is_fitted,
-    validate_data,
-)
+from sklearn.utils.validation import check_is_fitted, validate_data
 
-from .._threads import single_blas_thread
-from ..cluster._fuzzy_math import fuzzy_memberships, squared_norm_distances
-from ..cluster._gk import GK_PARAMETER_CONSTRAINTS
+from .._fuzzy_math import fuzzy_memberships, squared_norm_distances
+from ..cluster import GKClustering
+from ..utils import (
+    Interval,
+    StrOptions,
+    _check_sample_weight,
+    _fit_context,
+    check_groups,
+    check_order,  # noqa: F401  (imported from here by the baselines)
+    check_positive_weights,
+    constraint_output,
+    single_blas_thread,
+)
 from ._identification import (
+    IdentificationOptions,
     aligned_positions,
     canonical_order,
-    coefficients_to_data_units,
     constraint_rows,
-    data_units,
     fit_consequents,
     fit_output,
-    inputs_to_standard,
+)
+from ._intervals import INTERVALS
+from ._rules import RuleSet, RuleSetMixin
+from ._units import (
+    coefficients_to_data_units,
+    data_units,
     to_data_units,
     to_standard_units,
 )
-from ._intervals import INTERVALS
-from ._model import ModelStack
 
-#: The identification printed in [1]: ``Type2FuzzyRegressor(**PAPER_PARAMETERS)``.
+#: The identification printed in the paper: ``Type2FuzzyRegressor(**PAPER_PARAMETERS)``.
 PAPER_PARAMETERS = {
     "antecedent": "paper",
     "interval": "clip",
@@ -60,11 +54,15 @@ PAPER_PARAMETERS = {
 }
 
 
-def check_order(order):
-    """Validate a derivative order: 0, 1 or 2."""
-    if isinstance(order, bool) or order not in (0, 1, 2):
-        raise ValueError(f"order must be 0, 1 or 2, got {order!r}.")
-    return int(order)
+def _default_clusterer():
+    """The antecedent clustering of ``clusterer=None``: ``GKClustering(tol=1e-2)``.
+
+    Looser than :class:`~t2fmp_sklearn.GKClustering`'s own default (1e-4), as in
+    Babuška's fuzzy identification toolbox: on the letters A and G (real and
+    embedded, 8 rules) Et changes by less than 0.1 % between 1e-2 and 1e-4 while
+    the G-K iterations fall by a factor of 2 to 4.
+    """
+    return GKClustering(tol=1e-2)
 
 
 def _numeric_targets(y):
@@ -94,15 +92,39 @@ def _numeric_targets(y):
         ) from exc
 
 
-def _check_finite_result(arrays, X):
-    """Raise a ValueError if a reproduction over- or underflowed to non-finite."""
-    if not all(np.all(np.isfinite(a)) for a in arrays):
-        raise ValueError(
-            "The reproduction at some rows of X is not finite in float64: the "
-            f"inputs (up to {float(np.max(np.abs(X))):.3g}) lie so far from the "
-            "training inputs that their squared distances of Eq. (15), or the "
-            "outputs extrapolated there, overflow."
-        )
+def _training_data(estimator, X, y, reset):
+    """``X`` and ``y`` of an identification, validated (``y`` of numbers)."""
+    return validate_data(
+        estimator,
+        X,
+        _numeric_targets(y),
+        multi_output=True,
+        y_numeric=True,
+        dtype=np.float64,
+        reset=reset,
+    )
+
+
+#: The fitted attributes of a regressor that describe its identification, kept by
+#: :meth:`Type2FuzzyRegressor.with_rules` (besides the rules themselves).
+_FIT_METADATA = (
+    "n_features_in_",
+    "feature_names_in_",
+    "n_outputs_",
+    "membership_spread_",
+    "n_iter_",
+    "_single_output",
+    "_input_units",
+)
+
+
+def _constraints_by_output(constraints, n_outputs):
+    """The constraint objects grouped by the output they name: {output: [...]}."""
+    grouped = {}
+    for constraint in constraints or []:
+        output = constraint_output(constraint, n_outputs)
+        grouped.setdefault(output, []).append(constraint)
+    return grouped
 
 
 def refit_consequents(estimator, X, y, *, constraints=None, sample_weight=None):
@@ -132,15 +154,7 @@ def refit_consequents(estimator, X, y, *, constraints=None, sample_weight=None):
         A new fitted estimator (its ``constraints`` parameter is the one used).
     """
     check_is_fitted(estimator)
-    X, y = validate_data(
-        estimator,
-        X,
-        _numeric_targets(y),
-        multi_output=True,
-        y_numeric=True,
-        dtype=np.float64,
-        reset=False,
-    )
+    X, y = _training_data(estimator, X, y, reset=False)
     Y = y.reshape(X.shape[0], -1)
     if Y.shape[1] != estimator.n_outputs_:
         raise ValueError(
@@ -149,15 +163,13 @@ def refit_consequents(estimator, X, y, *, constraints=None, sample_weight=None):
         )
     if sample_weight is not None:
         sample_weight = _check_sample_weight(sample_weight, X, ensure_non_negative=True)
-    refitted = copy.copy(estimator)
-    refitted.constraints = constraints
-    grouped = refitted._constraints_by_output()
-    params = refitted._identification_params()
+    grouped = _constraints_by_output(constraints, estimator.n_outputs_)
+    options = estimator._identification_options()
     input_range = np.stack([X.min(axis=0), X.max(axis=0)])
     models = []
     with single_blas_thread():
         for r, (model, units) in enumerate(
-            zip(estimator.models_, data_units(X, Y), strict=True)
+            zip(estimator.rules_, data_units(X, Y), strict=True)
         ):
             standard = to_standard_units(model, units)
             Z = (X - units.x_mean) / units.x_scale
@@ -172,7 +184,8 @@ def refit_consequents(estimator, X, y, *, constraints=None, sample_weight=None):
                 fuzzy_memberships(distances, model.fuzzifier),
                 sample_weight,
                 constraint_rows(grouped.get(r, []), model.n_rules, input_range, units),
-                {**params, "output": r},
+                options,
+                output=r,
             )
             models.append(
                 model._replace(
@@ -180,12 +193,11 @@ def refit_consequents(estimator, X, y, *, constraints=None, sample_weight=None):
                     upper_coef=coefficients_to_data_units(upper, units),
                 )
             )
-    refitted.models_ = models
-    refitted._stack = ModelStack(models)
-    return refitted
+    rules = estimator.rules_.with_coefficients(models)  # the antecedents kept
+    return estimator.with_rules(rules, constraints=constraints)
 
 
-class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
+class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
     """Type-2 fuzzy model-based movement primitive (T2FMP).
 
     One interval type-2 Takagi-Sugeno fuzzy model per output column of ``y``
@@ -198,8 +210,15 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
     ----------
     n_clusters : int, default=8
         Number of rules ``L`` per output model.
-    fuzzifier : float, default=2.0
-        ``m > 1`` of the clustering (Eq. (4)) and of the memberships (Eq. (15)).
+    clusterer : GKClustering or None, default=None
+        The G-K clustering of the antecedents (Eqs. (4)-(7)), run once per output
+        on ``[s; ξ_r]``; its ``fuzzifier`` is also the ``m`` of the memberships of
+        Eq. (15). Its ``n_clusters`` and ``random_state`` are replaced by this
+        estimator's. None: ``GKClustering(tol=1e-2)`` (see Notes); a clusterer
+        given here is cloned, never changed, and its parameters are searched as
+        ``clusterer__tol``, ``clusterer__fuzzifier``, ... Its ``init`` must be
+        ``"k-means++"`` or ``"random"`` (each output model is clustered on its own
+        standardised data).
     membership_spread : "auto" or float, default="auto"
         ``Δμ`` of Eqs. (9) and (16). ``"auto"``: Eq. (8), from the aligned
         demonstrations given as ``groups`` to :meth:`fit` (all of equal length); without
@@ -248,34 +267,21 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         Keyword arguments of ``cvxpy.Problem.solve`` for the constrained fits
         (Clarabel settings such as ``max_iter``; never a warm start, so that a
         fit does not depend on earlier ones).
-    max_iter : int, default=300
-        Iteration limit of each G-K clustering.
-    tol : float, default=1e-2
-        Convergence threshold of the G-K memberships (largest change between two
-        iterations). Looser than :class:`~t2fmp_sklearn.GKClustering`'s default, as
-        in Babuška's fuzzy identification toolbox: on the letters A and G (real and
-        embedded, 8 rules) Et changes by less than 0.1 % between 1e-2 and 1e-4 while
-        the iterations fall by a factor of 2 to 4.
-    init : {"k-means++", "random"}, default="k-means++"
-        G-K initialisation.
-    n_init : int, default=1
-        G-K runs per output; the lowest objective is kept.
-    covariance_blend : float, default=0.0
-        G-K covariance regularisation ``γ`` (see :class:`~t2fmp_sklearn.GKClustering`).
-    max_condition : float, default=1e15
-        G-K condition-number limit ``β``.
-    accelerate : bool, default=True
-        SQUAREM acceleration of the G-K iteration.
     random_state : int, RandomState instance or None, default=None
-        Seeds the clusterings.
+        Seeds the clusterings: one seed per output model is drawn from it, so
+        that the models of a fit differ in their seeding but a fit is reproducible.
 
     Attributes
     ----------
+    rules_ : RuleSet
+        The fitted model of each output (:class:`Type2FuzzyModel`): centres,
+        covariances and norm matrices of the clusters, the input norms ``Â_l``,
+        ``Δμ_l``, and the lower and upper coefficient vectors ``[a_0, a_1, ...,
+        a_I]`` of every rule (in the units of the data). Wrappers derive new rule
+        sets from it without refitting, and new regressors with
+        :meth:`with_rules`.
     models_ : list of Type2FuzzyModel
-        The fitted model of each output: centres, covariances and norm matrices of
-        the clusters, the input norms ``Â_l``, ``Δμ_l``, and the lower and upper
-        coefficient vectors ``[a_0, a_1, ..., a_I]`` of every rule (in the units of
-        the data). Wrappers copy and edit these without refitting.
+        ``list(rules_.models)``, read-only.
     membership_spread_ : ndarray of shape (n_outputs, n_clusters)
         ``Δμ`` of every rule of every output model.
     n_iter_ : ndarray of shape (n_outputs,)
@@ -312,6 +318,10 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
     (measured: at most 1e-6). Spreads whose square is not a normal float64
     (about 1e-154 to 1e154) raise a ValueError.
 
+    The default clusterer is looser than
+    :class:`~t2fmp_sklearn.GKClustering`'s own default (``tol=1e-4``), as in
+    Babuška's fuzzy identification toolbox (:func:`_default_clusterer`).
+
     The reproduction is C∞ in the input for the default ``interval`` and a
     fuzzifier ``m <= 2``: the memberships of Eq. (15) contain ``D^(1/(m-1))``,
     twice differentiable at ``D = 0`` only for ``m <= 2`` (with ``softening > 0``
@@ -338,8 +348,8 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
     """
 
     _parameter_constraints: dict = {
-        **{k: v for k, v in GK_PARAMETER_CONSTRAINTS.items() if k != "cluster_volume"},
-        "init": [StrOptions({"k-means++", "random"})],
+        "n_clusters": [Interval(Integral, 1, None, closed="left")],
+        "clusterer": [GKClustering, None],
         "membership_spread": [
             StrOptions({"auto"}),
             Interval(Real, 0.0, 1.0, closed="both"),
@@ -351,13 +361,14 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         "softening": [Interval(Real, 0.0, None, closed="left")],
         "constraints": [list, tuple, None],
         "solver_options": [dict, None],
+        "random_state": ["random_state"],
     }
 
     def __init__(
         self,
         n_clusters=8,
         *,
-        fuzzifier=2.0,
+        clusterer=None,
         membership_spread="auto",
         output_spread=True,
         antecedent="marginal",
@@ -366,17 +377,10 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         consequent="global",
         constraints=None,
         solver_options=None,
-        max_iter=300,
-        tol=1e-2,
-        init="k-means++",
-        n_init=1,
-        covariance_blend=0.0,
-        max_condition=1e15,
-        accelerate=True,
         random_state=None,
     ):
         self.n_clusters = n_clusters
-        self.fuzzifier = fuzzifier
+        self.clusterer = clusterer
         self.membership_spread = membership_spread
         self.output_spread = output_spread
         self.antecedent = antecedent
@@ -385,18 +389,11 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         self.consequent = consequent
         self.constraints = constraints
         self.solver_options = solver_options
-        self.max_iter = max_iter
-        self.tol = tol
-        self.init = init
-        self.n_init = n_init
-        self.covariance_blend = covariance_blend
-        self.max_condition = max_condition
-        self.accelerate = accelerate
         self.random_state = random_state
 
     @_fit_context(prefer_skip_nested_validation=True)
     def fit(self, X, y, groups=None, sample_weight=None):
-        """Identify one type-2 fuzzy model per output column (Algorithm 1 of [1]).
+        """Identify one type-2 fuzzy model per output column (Algorithm 1).
 
         Parameters
         ----------
@@ -417,14 +414,7 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
         self : Type2FuzzyRegressor
             The fitted estimator.
         """
-        X, y = validate_data(
-            self,
-            X,
-            _numeric_targets(y),
-            multi_output=True,
-            y_numeric=True,
-            dtype=np.float64,
-        )
+        X, y = _training_data(self, X, y, reset=True)
         n_samples = X.shape[0]
         if n_samples < self.n_clusters:
             raise ValueError(
@@ -434,11 +424,11 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
             sample_weight = _check_sample_weight(
                 sample_weight, X, ensure_non_negative=True
             )
-            self._check_positive_weights(sample_weight)
+            check_positive_weights(sample_weight, self.n_clusters)
         Y = y.reshape(n_samples, -1)
         self.n_outputs_ = Y.shape[1]
         self._single_output = y.ndim == 1
-        groups = self._check_groups(X, groups)
+        groups = check_groups(groups, n_samples)
         # The fit depends on the data, not on the order of its rows (the seeding of
         # the clustering draws rows, and Eq. (8) aligns the rows of each group).
         order = canonical_order(X, Y, groups, sample_weight)
@@ -450,217 +440,103 @@ class Type2FuzzyRegressor(RegressorMixin, BaseEstimator):
             alignment, notes = aligned_positions(X, groups)
             for note in notes:  # pointing at the caller of fit
                 warnings.warn(note, UserWarning, stacklevel=3)
-        models, n_iter, converged, units = self._fit_models(
-            X, Y, alignment, sample_weight
-        )
-        if not all(converged):
-            warnings.warn(
-                f"The G-K clustering of output(s) "
-                f"{[r for r, c in enumerate(converged) if not c]} did not converge in "
-                f"max_iter={self.max_iter} iterations.",
-                ConvergenceWarning,
-                stacklevel=2,
-            )
-        self.models_ = models
-        self._stack = ModelStack(models)
+        models, n_iter, units = self._fit_models(X, Y, alignment, sample_weight)
+        self.rules_ = RuleSet(models)
         self._input_units = (units.x_mean, units.x_scale)
-        self._derivative_stack = None
         self.membership_spread_ = np.array([m.membership_spread for m in models])
         self.n_iter_ = np.array(n_iter)
         return self
 
+    def with_rules(self, rules, **params):
+        """A new fitted regressor: these rules, this one's parameters and fit data.
+
+        The one constructor of the regressors that wrappers derive from a fitted
+        one without fitting (re-identified consequents, :func:`refit_consequents`;
+        FMPEC's regulated and scaled T2FMPs). This regressor is not changed.
+
+        Parameters
+        ----------
+        rules : RuleSet
+            One model per output of this regressor, on its inputs.
+        **params : dict
+            Parameters of the new regressor that differ from this one's (the
+            ``constraints`` its rules were identified under, say).
+
+        Returns
+        -------
+        regressor : Type2FuzzyRegressor
+            A clone of this regressor (with ``params`` set) fitted with ``rules_``
+            = ``rules``; ``n_features_in_``, ``feature_names_in_``,
+            ``n_outputs_``, ``membership_spread_``, ``n_iter_`` and the input
+            standardisation are this one's, those of the identification.
+        """
+        check_is_fitted(self)
+        if not isinstance(rules, RuleSet):
+            raise TypeError(f"rules must be a RuleSet, got {type(rules).__name__}.")
+        if rules.n_outputs != self.n_outputs_ or rules.n_inputs != self.n_features_in_:
+            raise ValueError(
+                f"rules has {rules.n_outputs} output model(s) on {rules.n_inputs} "
+                f"input(s); this regressor has {self.n_outputs_} on "
+                f"{self.n_features_in_}."
+            )
+        regressor = clone(self).set_params(**params)
+        for name in _FIT_METADATA:
+            if hasattr(self, name):
+                value = getattr(self, name)
+                if isinstance(value, np.ndarray):
+                    value = value.copy()
+                setattr(regressor, name, value)
+        regressor.rules_ = rules
+        return regressor
+
     def _fit_models(self, X, Y, alignment, sample_weight):
         """The model of every output, identified on standardised data and stated
-        in the data's units; the G-K iterations and convergence flags; the units
-        of the last output."""
+        in the data's units; the G-K iterations; the units of the last output."""
+        clusterer = self._clusterer()
         constraints = self._constraints_by_output()
         seeds = check_random_state(self.random_state).randint(
             np.iinfo(np.int32).max, size=self.n_outputs_
         )
-        params = self._identification_params()
+        options = self._identification_options()
         input_range = np.stack([X.min(axis=0), X.max(axis=0)])
-        models, n_iter, converged = [], [], []
+        models, n_iter = [], []
         with single_blas_thread():
             for r, units in enumerate(data_units(X, Y)):
                 model, gk = fit_output(
                     (X - units.x_mean) / units.x_scale,
                     (Y[:, r] - units.y_mean) / units.y_scale,
-                    alignment,
-                    sample_weight,
-                    constraint_rows(
+                    clusterer,
+                    seeds[r],
+                    alignment=alignment,
+                    sample_weight=sample_weight,
+                    per_rule=constraint_rows(
                         constraints.get(r, []), self.n_clusters, input_range, units
                     ),
-                    {**params, "output": r},
-                    seeds[r],
+                    options=options,
+                    output=r,
                 )
                 models.append(to_data_units(model, units, self.antecedent))
                 n_iter.append(gk.n_iter)
-                converged.append(gk.converged)
-        return models, n_iter, converged, units
+        return models, n_iter, units
 
-    def _check_positive_weights(self, sample_weight):
-        n_positive = int(np.count_nonzero(sample_weight > 0))
-        if n_positive < self.n_clusters:
+    def _clusterer(self):
+        """The configured clustering of the antecedents (validated, not fitted)."""
+        base = _default_clusterer() if self.clusterer is None else self.clusterer
+        clusterer = base._configured(self.n_clusters)
+        if not isinstance(clusterer.init, str):
             raise ValueError(
-                f"sample_weight has {n_positive} positive weight(s); the clustering "
-                f"needs at least n_clusters={self.n_clusters}."
+                "clusterer.init must be 'k-means++' or 'random' for "
+                "Type2FuzzyRegressor: each output model is clustered on its own "
+                "standardised data, where given centres have no meaning."
             )
-
-    @staticmethod
-    def _check_groups(X, groups):
-        """``groups`` as an array of shape (n_samples,), or None."""
-        if groups is None:
-            return None
-        groups = np.asarray(groups)
-        if groups.shape != (X.shape[0],):
-            raise ValueError(
-                f"groups must have shape ({X.shape[0]},) like X, got {groups.shape}."
-            )
-        if groups.dtype.kind == "f" and not np.all(np.isfinite(groups)):
-            raise ValueError("groups must not contain NaN or infinity.")
-        if groups.dtype.kind == "O" and any(g is None for g in groups.tolist()):
-            raise ValueError("groups must not contain None.")
-        try:
-            np.unique(groups)
-        except TypeError as exc:
-            raise TypeError(
-                "groups must hold labels of one kind (all numbers or all strings), "
-                f"which can be sorted ({exc})."
-            ) from exc
-        return groups
+        return clusterer
 
     def _constraints_by_output(self):
         """The constraints grouped by the output they name."""
-        grouped = {}
-        for constraint in self.constraints or []:
-            if not hasattr(constraint, "rows"):
-                raise TypeError(
-                    "constraints must be OutputBounds, SlopeBounds or "
-                    f"LinearConstraint objects, got {type(constraint).__name__}."
-                )
-            output = constraint.output
-            if isinstance(output, bool) or not isinstance(output, Integral):
-                raise TypeError(
-                    f"{type(constraint).__name__}: output must be an int, got "
-                    f"{output!r}."
-                )
-            if not 0 <= output < self.n_outputs_:
-                raise ValueError(
-                    f"A constraint names output {output}, but y has "
-                    f"{self.n_outputs_} output(s)."
-                )
-            grouped.setdefault(output, []).append(constraint)
-        return grouped
+        return _constraints_by_output(self.constraints, self.n_outputs_)
 
-    def _identification_params(self):
-        names = (
-            "n_clusters",
-            "fuzzifier",
-            "membership_spread",
-            "output_spread",
-            "antecedent",
-            "interval",
-            "softening",
-            "consequent",
-            "solver_options",
-            "max_iter",
-            "tol",
-            "init",
-            "n_init",
-            "covariance_blend",
-            "max_condition",
-            "accelerate",
+    def _identification_options(self):
+        """The parameters of Eqs. (8)-(14), as the identification takes them."""
+        return IdentificationOptions(
+            **{name: getattr(self, name) for name in IdentificationOptions._fields}
         )
-        return {name: getattr(self, name) for name in names}
-
-    def predict(self, X, return_std=False):
-        """Reproduce the trajectory at inputs ``X``, Eqs. (15)-(18).
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Query inputs.
-        return_std : bool, default=False
-            Also return the standard deviation of each output from Eq. (19) (the
-            band around the reproduction).
-
-        Returns
-        -------
-        y : ndarray of shape (n_samples,) or (n_samples, n_outputs)
-            The reproduced outputs (1-D when ``y`` was 1-D at fit).
-        std : ndarray of the same shape, only if ``return_std``
-        """
-        check_is_fitted(self)
-        X = validate_data(self, X, dtype=np.float64, reset=False)
-        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            result = self._current_stack().predict(X, return_std)
-        _check_finite_result(result if return_std else [result], X)
-        if self._single_output:
-            return (result[0][:, 0], result[1][:, 0]) if return_std else result[:, 0]
-        return result
-
-    def predict_derivatives(self, X, order=2):
-        """The reproduction and its derivatives in the inputs, analytically.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Query inputs.
-        order : {0, 1, 2}, default=2
-            Highest derivative order.
-
-        Returns
-        -------
-        derivatives : list of ndarray
-            ``[Y, dY, d2Y]`` up to ``order``: ``Y`` of shape (n_samples, n_outputs),
-            ``dY[n, r, i] = ∂ξ_r/∂s_i`` of shape (n_samples, n_outputs, n_features)
-            and ``d2Y[n, r, i, j] = ∂²ξ_r/∂s_i∂s_j`` of shape (n_samples, n_outputs,
-            n_features, n_features) (velocity and acceleration references for a
-            time input). Always 2-D in the outputs, also when ``y`` was 1-D.
-        """
-        check_is_fitted(self)
-        X = validate_data(self, X, dtype=np.float64, reset=False)
-        order = check_order(order)
-        stack, (mean, scale) = self._standard_input_stack()
-        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            derivatives = stack.predict_derivatives((X - mean) / scale, order)
-        # d/ds = d/dz / σ: the chain rule through the standardisation.
-        if order > 0:
-            derivatives[1] = derivatives[1] / scale
-        if order > 1:
-            derivatives[2] = derivatives[2] / np.outer(scale, scale)
-        _check_finite_result(derivatives, X)
-        return derivatives
-
-    def _standard_input_stack(self):
-        """The models on standardised inputs, packed, and ``(mean, scale)``.
-
-        The derivatives are taken there: their terms (``1 / D²`` and the like)
-        would over- or underflow in the units of inputs far from 1 (1e-100 or 1e100
-        s) although the derivatives themselves fit in float64.
-        """
-        units = getattr(self, "_input_units", None)
-        if units is None:  # a model fitted before the standardisation existed
-            n_inputs = self.n_features_in_
-            units = (np.zeros(n_inputs), np.ones(n_inputs))
-        cached = getattr(self, "_derivative_stack", None)
-        models = tuple(self.models_)
-        if cached is None or not (
-            len(cached[0]) == len(models)
-            and all(a is b for a, b in zip(cached[0], models, strict=True))
-        ):
-            stack = ModelStack([inputs_to_standard(m, *units) for m in models])
-            cached = self._derivative_stack = (models, stack)
-        return cached[1], units
-
-    def _current_stack(self):
-        """The packed models (rebuilt if ``models_`` was replaced since fit)."""
-        stack = self._stack
-        if not stack.is_for(self.models_):
-            stack = ModelStack(self.models_)
-        return stack
-
-    def __sklearn_tags__(self):
-        tags = super().__sklearn_tags__()
-        tags.target_tags.multi_output = True
-        return tags

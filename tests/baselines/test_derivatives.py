@@ -61,6 +61,6 @@ def test_reproduction_is_c2(letter, Estimator):
 @pytest.mark.parametrize("Estimator", [GMRRegressor, KMPRegressor])
 def test_groups_of_the_wrong_length_are_refused(letter, Estimator):
     X, y, groups = letter
-    with pytest.raises(ValueError, match="groups must hold one demonstration label"):
+    with pytest.raises(ValueError, match=r"groups must have shape"):
         Estimator(4, random_state=0).fit(X, y, groups=groups[:-1])
     Estimator(4, random_state=0).fit(X, y, groups=groups)  # the right length is fine
