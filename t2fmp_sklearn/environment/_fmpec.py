@@ -179,7 +179,7 @@ class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator)
     """Fuzzy movement primitive with environmental constraints (FMPEC).
 
     Learns a T2FMP of positions and regulates it out of the collision area of an
-    environment (Algorithm 3 of [1], Eqs. (30)-(39)): while the reproduced path is
+    environment (Algorithm 3 of the paper, Eqs. (30)-(39)): while the reproduced path is
     not certified free of ``Γ < 1`` (Eq. (29)) between its evaluation inputs, the
     colliding segment is pushed to the origin's side of a plane ``Λc`` just beyond
     its chord (Steps A-C), or, keeping the shape, the trajectory is scaled about its
@@ -224,7 +224,7 @@ class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator)
         colliding segment (Step A), the rules whose membership reaches this value
         somewhere on the segment are regulated (their weight there would otherwise
         pull the output back), but for the rules that dominate at the start or the
-        end of the trajectory. ``1.0`` regulates ``L_r,ab`` alone, as in [1].
+        end of the trajectory. ``1.0`` regulates ``L_r,ab`` alone, as in the paper.
         Recorded in ``planes_`` in both regulations.
     max_iter : int, default=20
         Largest number of iterations (Steps A-E).
@@ -244,7 +244,7 @@ class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator)
     consequent : {"local", "global"} or None, default=None
         Consequent estimation set on the clone of ``estimator``. ``None``: the
         estimator's own for ``regulation="minimal"``, ``"local"`` (Eq. (12) of
-        [1], so that Step C changes the regulated rules only) for
+        the paper, so that Step C changes the regulated rules only) for
         ``regulation="paper"``; with the paper's Step C, ``"global"`` refits all
         rules together and the free ones counteract the constraints (2 of the 12
         scenes of ``benchmarks/bench_environment.py`` converged).
@@ -256,7 +256,7 @@ class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator)
         the first demonstration (the rows of ``X`` of ``groups[0]``; without
         ``groups``, the distinct rows of ``X`` in order of first appearance). An int
         ``n``: ``n`` inputs evenly spaced over the training range of a single input
-        (300 in the experiments of [1]).
+        (300 in the experiments of the paper).
 
     Attributes
     ----------
@@ -344,11 +344,6 @@ class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator)
     with the paper's they move through the regulated rules' memberships there
     (the T2FMP's ends can be pinned again by via-point modulation); with Step D
     the anchor stays fixed.
-
-    References
-    ----------
-    .. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives
-       for Imitation Learning", IEEE Transactions on Robotics.
 
     Examples
     --------
@@ -492,7 +487,7 @@ class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator)
 
     @_fit_context(prefer_skip_nested_validation=False)
     def fit(self, X, y, groups=None):
-        """Learn the T2FMP of the positions and regulate it (Algorithm 3 of [1]).
+        """Learn the T2FMP of the positions and regulate it (Algorithm 3 of the paper).
 
         Parameters
         ----------

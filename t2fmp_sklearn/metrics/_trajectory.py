@@ -120,7 +120,8 @@ def trajectory_error(y_true, y_pred, *, groups=None):
 
     ``Et = (1/H) Σ_h (1/N_h) Σ_n ‖ξ(n) − ξ^tr[n, h]‖``: the Euclidean distance
     over the output columns, averaged over the samples of each demonstration,
-    then over the H demonstrations (section 10 of [1]). Lower is better.
+    then over the H demonstrations (the paper's section "Performance
+    evaluation"). Lower is better.
 
     Parameters
     ----------
@@ -158,11 +159,6 @@ def trajectory_error(y_true, y_pred, *, groups=None):
     distance over all rows, so ``groups`` only matters for unequal lengths and
     for comparing one trajectory with every demonstration.
 
-    References
-    ----------
-    .. [1] Sun, Liao, Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-       Imitation Learning", section "Performance evaluation".
-
     Examples
     --------
     >>> import numpy as np
@@ -199,8 +195,8 @@ def trajectory_error(y_true, y_pred, *, groups=None):
 def smoothness(trajectory, *, groups=None):
     """Smoothness St of a trajectory: summed squared steps over its length.
 
-    ``St = Σ_{n=1}^{N−1} ‖ξ(n+1) − ξ(n)‖² / N`` (section 10 of [1]; divided by
-    N, not N − 1, as in the paper). Lower is smoother.
+    ``St = Σ_{n=1}^{N−1} ‖ξ(n+1) − ξ(n)‖² / N`` (the paper's section "Performance
+    evaluation"; divided by N, not N − 1, as in the paper). Lower is smoother.
 
     Parameters
     ----------
@@ -227,11 +223,6 @@ def smoothness(trajectory, *, groups=None):
     --------
     trajectory_error : Mean distance to the demonstrations, Et.
 
-    References
-    ----------
-    .. [1] Sun, Liao, Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-       Imitation Learning", section "Performance evaluation".
-
     Examples
     --------
     >>> from t2fmp_sklearn.metrics import smoothness
@@ -253,7 +244,8 @@ def smoothness(trajectory, *, groups=None):
 def modulation_error(original, modulated):
     """Mean distance Em between an original and a modulated trajectory.
 
-    ``Em = (1/K) Σ_k ‖oξ(k) − mξ(k)‖`` over the K samples (section 10 of [1]):
+    ``Em = (1/K) Σ_k ‖oξ(k) − mξ(k)‖`` over the K samples (the paper's section
+    "Performance evaluation"):
     how far trajectory modulation (via-points, end-points) moved the trajectory.
 
     Parameters
@@ -276,11 +268,6 @@ def modulation_error(original, modulated):
     See Also
     --------
     trajectory_error : The same distance to a set of demonstrations, Et.
-
-    References
-    ----------
-    .. [1] Sun, Liao, Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for
-       Imitation Learning", section "Performance evaluation".
 
     Examples
     --------

@@ -72,7 +72,7 @@ def _rows_at(rows, fixed, position):
 class TrajectoryModulator(
     RuleSetMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator
 ):
-    """Via-point and end-point modulation of a T2FMP (Algorithm 2 of [1]).
+    """Via-point and end-point modulation of a T2FMP (Algorithm 2 of the paper).
 
     ``fit`` fits the primitive (a clone of ``estimator``) on the demonstrations and
     modulates its type-2 fuzzy models so that the trajectory passes through the
@@ -207,11 +207,6 @@ class TrajectoryModulator(
     least squares are inverted once); with crisp via rules, the rules packed
     again, a membership evaluation on the reference grid and a small linear
     system per output (cvxpy only with ``via_constraints``).
-
-    References
-    ----------
-    .. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives
-       for Imitation Learning", IEEE Transactions on Robotics.
 
     Examples
     --------

@@ -205,12 +205,12 @@ def _distinct_keypoints(inputs, outputs, owners):
 class TrajectorySuperposition(MultiOutputMixin, RegressorMixin, _BaseComposition):
     """Superposition of candidate trajectories through all their keypoints.
 
-    Eqs. (23)-(25) of [1]: at every input, each candidate trajectory gets a priority
-    (a fuzzy membership, Eq. (24)) from the product of its distances to all keypoints
-    (Eq. (23)), and the superposed trajectory is the membership-weighted mean of the
-    candidates (Eq. (25)). A candidate at a keypoint takes priority 1 there, so the
-    superposition passes through every keypoint that a candidate passes through, and
-    it is continuous. No weights are set by hand.
+    Eqs. (23)-(25) of the paper: at every input, each candidate trajectory gets a
+    priority (a fuzzy membership, Eq. (24)) from the product of its distances to all
+    keypoints (Eq. (23)), and the superposed trajectory is the membership-weighted
+    mean of the candidates (Eq. (25)). A candidate at a keypoint takes priority 1
+    there, so the superposition passes through every keypoint that a candidate passes
+    through, and it is continuous. No weights are set by hand.
 
     Composed like scikit-learn's voting ensembles: ``estimators`` is a list of
     ``(name, estimator)``, parameters are reachable as ``name__param``, and the
@@ -274,11 +274,6 @@ class TrajectorySuperposition(MultiOutputMixin, RegressorMixin, _BaseComposition
     --------
     TrajectoryModulator : Candidates with via-points.
     keypoint_log_distances, superposition_memberships, superpose : The equations.
-
-    References
-    ----------
-    .. [1] D. Sun, Q. Liao, A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives
-       for Imitation Learning", IEEE Transactions on Robotics.
 
     Examples
     --------
