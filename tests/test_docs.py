@@ -4,9 +4,10 @@
    public object of the package.
 2. Every ``docs/examples/*.py`` script runs.
 3. Every numbered equation of the paper has a row in ``docs/equations.rst``.
-4. The runnable code blocks of the pages (``.. code-block:: python`` with
+4. The code paths the pages quote (``fuzzy._stack.ModelStack``) exist.
+5. The runnable code blocks of the pages (``.. code-block:: python`` with
    ``:class: run``) run, page by page, in order.
-5. The README's command lines run as written, without an activated environment.
+6. The README's command lines run as written, without an activated environment.
 """
 
 import importlib
@@ -42,9 +43,20 @@ def build_docs(source, output):
     """Build the HTML documentation of ``source`` into ``output`` as the README
     says, warnings as errors, the gallery rendered without running the examples."""
     command = [
-        sys.executable, "-m", "sphinx", "-W", "--keep-going", "-q", "-b", "html",
-        "-D", "plot_gallery=0", "-d", str(output / "doctrees"),
-        str(source), str(output / "html"),
+        sys.executable,
+        "-m",
+        "sphinx",
+        "-W",
+        "--keep-going",
+        "-q",
+        "-b",
+        "html",
+        "-D",
+        "plot_gallery=0",
+        "-d",
+        str(output / "doctrees"),
+        str(source),
+        str(output / "html"),
     ]
     env = {**os.environ, "MPLBACKEND": "Agg"}
     return subprocess.run(command, env=env, capture_output=True, text=True, timeout=600)
@@ -124,7 +136,8 @@ def test_docs_build_fails_on_a_warning(tmp_path):
 def test_pages_are_restructured_text():
     # Sphinx reads .rst only: a Markdown page would silently drop out of the docs.
     markdown = [
-        p.relative_to(DOCS) for p in DOCS.rglob("*.md")
+        p.relative_to(DOCS)
+        for p in DOCS.rglob("*.md")
         if not set(p.relative_to(DOCS).parts) & set(GENERATED)
     ]
     assert not markdown
@@ -155,8 +168,12 @@ def run_script(script):
     """Run a script as a user would, from the repository root, headless."""
     env = {**os.environ, "PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg"}
     return subprocess.run(
-        [sys.executable, str(script)], cwd=ROOT, env=env,
-        capture_output=True, text=True, timeout=120,
+        [sys.executable, str(script)],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
 
 
@@ -223,6 +240,61 @@ def test_table_rows_reads_list_tables():
     rows = table_rows(text)
     assert [row[0] for row in rows] == ["Equation", "(1)"]
     assert all(len(row) == 3 for row in rows)
+
+
+#: Subpackages and shared modules, the first part of a code path in the pages.
+_CODE_ROOTS = {name for _, name, _ in pkgutil.iter_modules(t2fmp_sklearn.__path__)} - {
+    "_cli",
+    "__main__",
+}
+_LITERAL = re.compile(r"``(?:t2fmp_sklearn\.)?([A-Za-z_]\w*(?:\.\w+)+)``")
+
+
+def code_paths(text):
+    """The dotted code paths (``fuzzy._stack.ModelStack``) quoted in a page."""
+    paths = {match.group(1) for match in _LITERAL.finditer(text)}
+    return sorted(path for path in paths if path.split(".")[0] in _CODE_ROOTS)
+
+
+def resolves(path):
+    """Whether a dotted path under the package names a module or an attribute."""
+    parts = path.split(".")
+    for cut in range(len(parts), 0, -1):
+        name = "t2fmp_sklearn." + ".".join(parts[:cut])
+        try:
+            obj = importlib.import_module(name)
+        except ImportError:
+            continue
+        for attribute in parts[cut:]:
+            if not hasattr(obj, attribute):
+                return False
+            obj = getattr(obj, attribute)
+        return True
+    return False
+
+
+_PAGES = sorted(
+    page
+    for page in DOCS.rglob("*.rst")
+    if not set(page.relative_to(DOCS).parts) & set(GENERATED)
+)
+
+
+@pytest.mark.parametrize("page", _PAGES, ids=lambda p: p.relative_to(DOCS).as_posix())
+def test_code_paths_in_pages_exist(page):
+    text = page.read_text(encoding="utf-8")
+    missing = [path for path in code_paths(text) if not resolves(path)]
+    assert not missing, f"{page.name} names code that does not exist: {missing}"
+
+
+def test_code_path_check_finds_a_moved_function():
+    text = "``fuzzy._stack.ModelStack`` and ``cluster._fuzzy_math.block_memberships``"
+    assert code_paths(text) == [
+        "cluster._fuzzy_math.block_memberships",
+        "fuzzy._stack.ModelStack",
+    ]
+    assert resolves("fuzzy._stack.ModelStack")
+    assert not resolves("cluster._fuzzy_math.block_memberships")
 
 
 # ---------------------------------------------------------------------------
@@ -335,6 +407,7 @@ def test_block_runner_shares_namespace_and_fails_loudly(tmp_path):
     with pytest.raises(ValueError, match="empty"):
         runnable_blocks(".. code-block:: python\n   :class: run\n\nText.\n")
 
+
 # ---------------------------------------------------------------------------
 # 5. Command lines of the README
 # ---------------------------------------------------------------------------
@@ -380,4 +453,3 @@ def test_readme_command_finder():
         [".venv/bin/python", "b.py"],
         ["python", "-m", "x", "demo"],
     ]
-
