@@ -5,19 +5,29 @@ A. Loutfi, "Type-2 Fuzzy Model-based Movement Primitives for Imitation Learning"
 IEEE Transactions on Robotics.
 """
 
-from .cluster import GKClustering
-from .environment import FMPEC, EnvironmentClassifier
-from .fuzzy import Type2FuzzyRegressor
-from .primitives import TrajectoryModulator, TrajectorySuperposition
+from ._lazy import attach
 
 __version__ = "0.1.0"
 
-__all__ = [
-    "FMPEC",
-    "EnvironmentClassifier",
-    "GKClustering",
-    "TrajectoryModulator",
-    "TrajectorySuperposition",
-    "Type2FuzzyRegressor",
-    "__version__",
-]
+__getattr__, __dir__, __all__ = attach(
+    __name__,
+    {
+        ".cluster": ["GKClustering"],
+        ".environment": ["FMPEC", "EnvironmentClassifier"],
+        ".fuzzy": ["Type2FuzzyRegressor"],
+        ".primitives": ["TrajectoryModulator", "TrajectorySuperposition"],
+    },
+    submodules=(
+        "baselines",
+        "cluster",
+        "datasets",
+        "demo",
+        "environment",
+        "export",
+        "fuzzy",
+        "metrics",
+        "primitives",
+        "utils",
+    ),
+)
+__all__ += ["__version__"]

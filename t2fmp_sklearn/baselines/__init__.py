@@ -1,7 +1,12 @@
 """Baselines the T2FMP is compared with: GMR and kernelized movement primitives."""
 
-from ._gmr import GMRRegressor
-from ._kmp import KMPRegressor
-from ._kmp_superposition import kmp_superpose
+from .._lazy import attach
 
-__all__ = ["GMRRegressor", "KMPRegressor", "kmp_superpose"]
+__getattr__, __dir__, __all__ = attach(
+    __name__,
+    {
+        "._gmr": ["GMRRegressor"],
+        "._kmp": ["KMPRegressor"],
+        "._kmp_superposition": ["kmp_superpose"],
+    },
+)

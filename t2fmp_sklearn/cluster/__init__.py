@@ -1,21 +1,17 @@
 """Gustafson-Kessel fuzzy clustering and the fuzzy-membership mathematics it shares."""
 
-from .._fuzzy_math import (
-    fuzzy_covariances,
-    fuzzy_memberships,
-    norm_inducing_matrices,
-    regularize_covariances,
-    squared_norm_distances,
-)
-from ._gk import GKClustering, GKResult, gustafson_kessel
+from .._lazy import attach
 
-__all__ = [
-    "GKClustering",
-    "GKResult",
-    "fuzzy_covariances",
-    "fuzzy_memberships",
-    "gustafson_kessel",
-    "norm_inducing_matrices",
-    "regularize_covariances",
-    "squared_norm_distances",
-]
+__getattr__, __dir__, __all__ = attach(
+    __name__,
+    {
+        ".._fuzzy_math": [
+            "fuzzy_covariances",
+            "fuzzy_memberships",
+            "norm_inducing_matrices",
+            "regularize_covariances",
+            "squared_norm_distances",
+        ],
+        "._gk": ["GKClustering", "GKResult", "gustafson_kessel"],
+    },
+)

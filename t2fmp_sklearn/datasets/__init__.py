@@ -5,15 +5,13 @@ package's own data and need no download; the loaders read users' files in the
 PbDlib/LASA MAT-file, CSV and point-cloud (text, ASCII PCD) formats.
 """
 
-from ._letters import LETTERS, make_letter_demos
-from ._loaders import load_demonstrations, load_point_cloud
-from ._point_clouds import POINT_CLOUD_SHAPES, make_point_cloud
+from .._lazy import attach
 
-__all__ = [
-    "LETTERS",
-    "POINT_CLOUD_SHAPES",
-    "load_demonstrations",
-    "load_point_cloud",
-    "make_letter_demos",
-    "make_point_cloud",
-]
+__getattr__, __dir__, __all__ = attach(
+    __name__,
+    {
+        "._letters": ["LETTERS", "make_letter_demos"],
+        "._loaders": ["load_demonstrations", "load_point_cloud"],
+        "._point_clouds": ["POINT_CLOUD_SHAPES", "make_point_cloud"],
+    },
+)

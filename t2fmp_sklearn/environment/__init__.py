@@ -6,17 +6,14 @@ Notation: a point cloud ``P`` of ``N_P`` points, ``N_E`` fuzzy clusters with cen
 (< 1 collision, > 1 free).
 """
 
-from ._classifier import EnvironmentClassifier, distance_losses
-from ._fmpec import FMPEC, FMPECConvergenceWarning
-from ._path_metrics import FREE_MARGIN, regulation_report
-from ._planes import CollisionPlane
+from .._lazy import attach
 
-__all__ = [
-    "FMPEC",
-    "FREE_MARGIN",
-    "CollisionPlane",
-    "EnvironmentClassifier",
-    "FMPECConvergenceWarning",
-    "distance_losses",
-    "regulation_report",
-]
+__getattr__, __dir__, __all__ = attach(
+    __name__,
+    {
+        "._classifier": ["EnvironmentClassifier", "distance_losses"],
+        "._fmpec": ["FMPEC", "FMPECConvergenceWarning"],
+        "._path_metrics": ["FREE_MARGIN", "regulation_report"],
+        "._planes": ["CollisionPlane"],
+    },
+)

@@ -10,38 +10,27 @@ References
    Imitation Learning", IEEE Transactions on Robotics.
 """
 
-from ..metrics import modulation_error_scorer
-from ._modulation import TrajectoryModulator
-from ._reference import ModulationReference, modulation_reference
-from ._rule_base import (
-    AUTO_THRESHOLD_FRACTION,
-    VIA_COEF,
-    centre_spacing,
-    nearest_rules,
-    replacements,
-)
-from ._superposition import (
-    TrajectorySuperposition,
-    keypoint_log_distances,
-    superpose,
-    superposition_memberships,
-)
-from ._via_coefficients import DEFAULT_SMOOTHING, modulate_model
+from .._lazy import attach
 
-__all__ = [
-    "AUTO_THRESHOLD_FRACTION",
-    "DEFAULT_SMOOTHING",
-    "VIA_COEF",
-    "ModulationReference",
-    "TrajectoryModulator",
-    "TrajectorySuperposition",
-    "centre_spacing",
-    "keypoint_log_distances",
-    "modulate_model",
-    "modulation_error_scorer",
-    "modulation_reference",
-    "nearest_rules",
-    "replacements",
-    "superpose",
-    "superposition_memberships",
-]
+__getattr__, __dir__, __all__ = attach(
+    __name__,
+    {
+        "..metrics": ["modulation_error_scorer"],
+        "._modulation": ["TrajectoryModulator"],
+        "._reference": ["ModulationReference", "modulation_reference"],
+        "._rule_base": [
+            "AUTO_THRESHOLD_FRACTION",
+            "VIA_COEF",
+            "centre_spacing",
+            "nearest_rules",
+            "replacements",
+        ],
+        "._superposition": [
+            "TrajectorySuperposition",
+            "keypoint_log_distances",
+            "superpose",
+            "superposition_memberships",
+        ],
+        "._via_coefficients": ["DEFAULT_SMOOTHING", "modulate_model"],
+    },
+)

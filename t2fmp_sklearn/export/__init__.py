@@ -1,0 +1,26 @@
+"""Deployment: fitted models as pickle-free files, evaluated with NumPy alone.
+
+:func:`export_model` writes a fitted T2FMP, trajectory modulator, FMPEC,
+superposition or GMR to a versioned NPZ file of plain arrays;
+:func:`load_evaluator` reads it (never unpickling) into an evaluator with
+``predict`` and ``predict_derivatives``. Importing this package and evaluating
+loads NumPy alone (not scikit-learn, SciPy, cvxpy nor pandas), for the control
+loop of a robot.
+"""
+
+from .._lazy import attach
+
+__getattr__, __dir__, __all__ = attach(
+    __name__,
+    {
+        "._evaluator": [
+            "Evaluator",
+            "GMREvaluator",
+            "RulesEvaluator",
+            "SuperpositionEvaluator",
+            "load_evaluator",
+        ],
+        "._format": ["FORMAT_VERSION"],
+        "._writer": ["export_model"],
+    },
+)

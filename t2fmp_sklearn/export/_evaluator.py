@@ -1,0 +1,252 @@
+"""The evaluators of exported models: NumPy alone, for a control loop.
+
+:func:`load_evaluator` reads a model file of
+:func:`~t2fmp_sklearn.export.export_model` (never unpickling) and returns an
+evaluator with ``predict(X)`` and ``predict_derivatives(X, order)``, equal to the
+estimator's methods. It reuses the package's own NumPy-only reproduction: the
+:class:`~t2fmp_sklearn.fuzzy.RuleSet` and its packed
+:class:`~t2fmp_sklearn.fuzzy.ModelStack` (Eqs. (15)-(19)), the superposition of
+Eqs. (23)-(25) and the GMR of :mod:`~t2fmp_sklearn.export._gmr`; importing this
+module loads neither scikit-learn, SciPy, cvxpy nor pandas.
+"""
+
+import numpy as np
+
+from ..primitives._superposition_math import (
+    distance_products,
+    priority_derivatives,
+    squared_distances,
+    superposed_derivatives,
+)
+from ..utils import check_order
+from ._format import (
+    GMR_FIELDS,
+    SUPERPOSITION_FIELDS,
+    checked_fields,
+    read_model_file,
+    rules_from_arrays,
+)
+from ._gmr import gmr_evaluate
+
+
+class Evaluator:
+    """A fitted model read from a model file: ``predict`` and its derivatives.
+
+    Built by :func:`load_evaluator`. The inputs are checked (two dimensions,
+    ``n_features_in_`` columns, finite), nothing more: the checks of a
+    scikit-learn estimator cost more than the model itself for one time step.
+
+    Attributes
+    ----------
+    header : dict
+        The header of the model file (format version, estimator class, sizes).
+    n_features_in_ : int
+        Number of inputs.
+    n_outputs_ : int
+        Number of outputs.
+    """
+
+    def __init__(self, header):
+        self.header = header
+        self.n_features_in_ = int(header["n_features_in"])
+        self.n_outputs_ = int(header["n_outputs"])
+        self._single_output = bool(header["single_output"])
+
+    def __repr__(self):
+        return (
+            f"{type(self).__name__}(estimator={self.header['estimator']!r}, "
+            f"n_features_in={self.n_features_in_}, n_outputs={self.n_outputs_})"
+        )
+
+    def _inputs(self, X):
+        """``X`` as a finite float64 array of shape (n_samples, n_features_in_)."""
+        X = np.asarray(X, dtype=np.float64)
+        if X.ndim != 2 or X.shape[1] != self.n_features_in_:
+            raise ValueError(
+                f"X must have shape (n_samples, {self.n_features_in_}), got {X.shape}."
+            )
+        if not np.isfinite(X).all():
+            raise ValueError("X contains NaN or infinity.")
+        return X
+
+    def predict(self, X):
+        """The outputs at inputs ``X``, as the estimator's ``predict``.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features_in_)
+
+        Returns
+        -------
+        y : ndarray of shape (n_samples,) or (n_samples, n_outputs_)
+            1-D when the estimator was fitted on a 1-D ``y``.
+        """
+        y = self._evaluate(self._inputs(X), 0)[0]
+        return y[:, 0] if self._single_output else y
+
+    def predict_derivatives(self, X, order=2):
+        """The outputs and their derivatives in the inputs, analytically.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features_in_)
+        order : {0, 1, 2}, default=2
+            1 adds the velocity ``dY[n, r, i] = ∂ξ_r/∂s_i``, 2 the acceleration
+            ``d2Y[n, r, i, j]`` too (for a time input).
+
+        Returns
+        -------
+        derivatives : list of ndarray
+            ``order + 1`` arrays, those of the estimator's ``predict_derivatives``
+            (always with an output axis).
+        """
+        return self._evaluate(self._inputs(X), check_order(order))
+
+    def _evaluate(self, X, order):
+        raise NotImplementedError
+
+
+def _finite(arrays, X):
+    """``arrays``, after checking that the reproduction did not overflow."""
+    if not all(np.isfinite(a).all() for a in arrays):
+        raise ValueError(
+            "The reproduction at some rows of X is not finite in float64: the "
+            f"inputs (up to {float(np.max(np.abs(X))):.3g}) lie too far from the "
+            "training inputs."
+        )
+    return arrays
+
+
+class RulesEvaluator(Evaluator):
+    """A T2FMP, a (modulated) trajectory modulator or FMPEC: a rule set.
+
+    Attributes
+    ----------
+    rules : RuleSet
+        The fitted rules, Eqs. (15)-(19).
+    """
+
+    def __init__(self, header, rules, input_units):
+        super().__init__(header)
+        self.rules = rules
+        self._input_units = input_units
+
+    def _evaluate(self, X, order):
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            if order == 0:
+                return _finite([self.rules.stack.predict(X)], X)
+            derivatives = self.rules.predict_derivatives(
+                X, order, input_units=self._input_units
+            )
+        return _finite(derivatives, X)
+
+
+class SuperpositionEvaluator(Evaluator):
+    """A trajectory superposition of rule-set candidates, Eqs. (23)-(25).
+
+    Attributes
+    ----------
+    rules : RuleSet
+        The candidates' rules, candidate after candidate.
+    """
+
+    def __init__(self, header, rules, keypoints):
+        super().__init__(header)
+        self.rules = rules
+        self._n_candidates = int(header["n_candidates"])
+        self._input_scale = float(header["input_scale"])
+        self._fuzzifier = float(header["fuzzifier"])
+        self._keypoints = keypoints
+
+    def _evaluate(self, X, order):
+        stack = self.rules.stack
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            parts = stack.predict_derivatives(X, order) if order else [stack.predict(X)]
+        shape = (X.shape[0], self._n_candidates, self.n_outputs_)
+        candidates = [
+            np.moveaxis(part.reshape(shape + part.shape[2:]), 1, 0) for part in parts
+        ]
+        distances = squared_distances(
+            candidates,
+            X,
+            self._keypoints["keypoint_inputs"],
+            self._keypoints["keypoint_outputs"],
+            self._input_scale,
+        )
+        priorities = priority_derivatives(distance_products(distances), self._fuzzifier)
+        return _finite(superposed_derivatives(candidates, priorities), X)
+
+
+class GMREvaluator(Evaluator):
+    """A Gaussian mixture regression, :class:`~t2fmp_sklearn.baselines.GMRRegressor`."""
+
+    def __init__(self, header, conditional):
+        super().__init__(header)
+        self._conditional = conditional
+
+    def _evaluate(self, X, order):
+        return gmr_evaluate(X, self._conditional, order)
+
+
+def _input_units(header, arrays):
+    if not header.get("input_units"):
+        return None
+    sizes = {"I": header["n_features_in"]}
+    fields = {"mean": ("I",), "scale": ("I",)}
+    units = checked_fields(arrays, fields, "input_units/", sizes)
+    return units["mean"], units["scale"]
+
+
+def load_evaluator(path):
+    """The evaluator of a model file written by :func:`export_model`.
+
+    Reads the file with ``allow_pickle=False`` (no code of the file runs) and
+    imports NumPy alone.
+
+    Parameters
+    ----------
+    path : str or path-like or file object
+        A ``.npz`` model file.
+
+    Returns
+    -------
+    evaluator : RulesEvaluator or SuperpositionEvaluator or GMREvaluator
+        With ``predict(X)`` and ``predict_derivatives(X, order)``.
+
+    Raises
+    ------
+    ValueError
+        If the file is not a model file, is of a newer format version, or its
+        arrays do not have the documented shapes.
+
+    Examples
+    --------
+    >>> import io
+    >>> from t2fmp_sklearn import Type2FuzzyRegressor
+    >>> from t2fmp_sklearn.datasets import make_letter_demos
+    >>> from t2fmp_sklearn.export import export_model, load_evaluator
+    >>> X, y, groups = make_letter_demos("A", n_demos=4, random_state=0)
+    >>> model = Type2FuzzyRegressor(6, random_state=0).fit(X, y, groups=groups)
+    >>> file = io.BytesIO()
+    >>> export_model(model, file)
+    >>> _ = file.seek(0)
+    >>> evaluator = load_evaluator(file)
+    >>> bool(abs(evaluator.predict(X[:5]) - model.predict(X[:5])).max() < 1e-12)
+    True
+    """
+    header, arrays = read_model_file(path)
+    kind = header["kind"]
+    if kind == "gmr":
+        sizes = {
+            "C": int(header["n_components"]),
+            "I": int(header["n_features_in"]),
+            "O": int(header["n_outputs"]),
+        }
+        return GMREvaluator(header, checked_fields(arrays, GMR_FIELDS, "gmr/", sizes))
+    rules = rules_from_arrays(header, arrays)
+    if kind == "rules":
+        return RulesEvaluator(header, rules, _input_units(header, arrays))
+    sizes = {"K": int(header["n_keypoints"]), "I": rules.n_inputs}
+    sizes["O"] = int(header["n_outputs"])
+    keypoints = checked_fields(arrays, SUPERPOSITION_FIELDS, "", sizes)
+    return SuperpositionEvaluator(header, rules, keypoints)
