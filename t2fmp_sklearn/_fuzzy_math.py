@@ -358,7 +358,7 @@ def cluster_memberships(distances, fuzzifier):
     return block_memberships(distances, 1.0 / (fuzzifier - 1.0))
 
 
-def block_memberships(distances, exponent):
+def block_memberships(distances, exponent, positive=False):
     """Eq. (5) over the second-to-last axis, for one or several sets of clusters.
 
     Memberships are ratios to each sample's smallest distance within its set, raised
@@ -373,6 +373,9 @@ def block_memberships(distances, exponent):
         membership).
     exponent : float or ndarray broadcastable to ``distances``
         ``1 / (m - 1)`` (per set, e.g. of shape (n_sets, 1, 1)).
+    positive : bool, default=False
+        Every distance is known to be positive (softened memberships, ``D + δ``
+        with ``δ > 0``): the floors and the zero-distance case are skipped.
 
     Returns
     -------
@@ -380,14 +383,17 @@ def block_memberships(distances, exponent):
         The memberships of a sample in each set sum to one.
     """
     smallest = distances.min(axis=-2, keepdims=True)
-    ratio = np.maximum(distances, TINY)
-    np.divide(np.maximum(smallest, TINY), ratio, out=ratio)  # in [0, 1]
+    if positive:  # no zero distance: three passes fewer over the memberships
+        ratio = np.divide(smallest, distances)
+    else:
+        ratio = np.maximum(distances, TINY)
+        np.divide(np.maximum(smallest, TINY), ratio, out=ratio)  # in [0, 1]
     if np.ndim(exponent):
         ratio = np.power(ratio, exponent)
     elif exponent != 1.0:
         ratio = fast_power(ratio, exponent)
-    exact = smallest == 0.0
-    if exact.any():
+    exact = None if positive else smallest == 0.0
+    if exact is not None and exact.any():
         # Eq. (5)'s special cases: membership only where the distance is exactly zero.
         ratio = np.where(exact, distances == 0.0, ratio)
     # One division per sample, not per membership.

@@ -23,6 +23,7 @@ _ANTECEDENT_ARRAYS = (
     "real",
     "softening",
     "any_softening",
+    "positive_distances",
     "factors_t",
     "input_norms",
     "projection",
@@ -80,6 +81,44 @@ class ModelStack:
             coef[0, r, :, : model.n_rules] = model.lower_coef.T
             coef[1, r, :, : model.n_rules] = model.upper_coef.T
         self.coef_t = coef
+        # The models reproduced through the packed blend of _pack_blend: those with
+        # proportional intervals and no pinned rule (no damping), the same way
+        # whatever the other models of the stack (so that a model predicts the
+        # same in every stack it is part of).
+        fast = np.array(
+            [m.interval == "proportional" and not np.any(m.pinned) for m in self.models]
+        )
+        self._blend = self._pack_blend() if fast.any() else None
+        self._slow = None if fast.all() else np.flatnonzero(~fast)
+
+    def _pack_blend(self):
+        """The hot path of :meth:`predict` for proportional intervals, packed.
+
+        Undamped proportional bounds are affine in the memberships: the lower
+        ``g̲ μ`` with ``g̲ = 1 - Δμ + LOWER_FLOOR`` and the upper ``ḡ μ + Δμ`` with
+        ``ḡ = 1 - Δμ`` (Eq. (16) and the floor of :meth:`intervals`). So the
+        weighted coefficients of Eq. (17) and the totals of Eq. (18) are one matrix
+        product with the memberships plus a constant: rows ``[½ a g; g]`` per bound
+        (the ½ of Eq. (18) folded in), and offsets ``[0; 0]`` and ``[½ Σ_l Δμ_l ā_l;
+        Σ_l Δμ_l]``.
+
+        Returns
+        -------
+        gains : ndarray of shape (n_models, 2 * (n_inputs + 2), n_rules_max)
+        offsets : ndarray of shape (n_models, 2 * (n_inputs + 2), 1)
+        """
+        spread = self.spread[:, :, 0]  # (n_models, n_rules_max)
+        gains = np.stack([1.0 - spread + LOWER_FLOOR, 1.0 - spread])  # (2, R, L)
+        rows = np.concatenate(
+            [0.5 * self.coef_t * gains[:, :, None], gains[:, :, None]], axis=2
+        )  # (2, R, p + 1, L)
+        offsets = np.zeros(rows.shape[:3])
+        offsets[1, :, :-1] = 0.5 * np.einsum("rpl,rl->rp", self.coef_t[1], spread)
+        offsets[1, :, -1] = spread.sum(axis=1)
+        n_models = self.shape[0]
+        gains = rows.transpose(1, 0, 2, 3).reshape(n_models, -1, self.shape[1])
+        offsets = offsets.transpose(1, 0, 2).reshape(n_models, -1, 1)
+        return gains, offsets
 
     def _pack_antecedents(self):
         """The arrays of :data:`_ANTECEDENT_ARRAYS`, padded to the largest model."""
@@ -120,6 +159,9 @@ class ModelStack:
         self.real = real
         self.softening = np.where(real, soft[:, :, 0], 0.0)[:, :, None]
         self.any_softening = bool(np.any(self.softening > 0.0))
+        # Softened distances D + δ of every rule are positive: memberships need no
+        # zero-distance case (Eq. (5)).
+        self.positive_distances = bool(np.all(self.softening[real] > 0.0))
         self.factors_t = transposed
         self.input_norms = np.where(
             real[:, :, None, None],
@@ -200,7 +242,7 @@ class ModelStack:
         distances = distances[:, :, 0] if self.n_inputs == 1 else distances.sum(axis=2)
         if self.any_softening:
             distances += self.softening
-        return block_memberships(distances, self.exponent)
+        return block_memberships(distances, self.exponent, self.positive_distances)
 
     def intervals(self, X):
         """Memberships, interval memberships and their sums (Eqs. (15), (16), (18)).
@@ -342,6 +384,22 @@ class ModelStack:
 
     def _predict_block(self, X, return_std):
         """:meth:`predict` on one block of samples."""
+        if self._slow is None:
+            return self._predict_proportional(X, return_std)
+        general = self._predict_general(X, return_std)
+        if self._blend is None:
+            return general
+        fast = self._predict_proportional(X, return_std)
+        for part, other in zip(
+            fast if return_std else [fast],
+            general if return_std else [general],
+            strict=True,
+        ):
+            part[:, self._slow] = other[:, self._slow]
+        return fast
+
+    def _predict_general(self, X, return_std):
+        """:meth:`_predict_block` through the interval memberships, any model."""
         memberships, bounds, totals = self.intervals(X)
         regressors = np.empty((self.n_inputs + 1, X.shape[0]))
         regressors[0] = 1.0
@@ -352,6 +410,25 @@ class ModelStack:
         blended *= regressors
         y = (blended.sum(axis=2) / totals[:, :, 0]).sum(axis=0).T  # Eq. (18)
         y *= 0.5
+        if not return_std:
+            return y
+        return y, np.sqrt(np.sum(memberships * self.variance, axis=1)).T
+
+    def _predict_proportional(self, X, return_std):
+        """:meth:`_predict_block` through the packed blend (:meth:`_pack_blend`)."""
+        memberships = self.memberships(X)
+        gains, offsets = self._blend
+        blended = np.matmul(gains, memberships)  # (n_models, 2 (p + 1), n)
+        blended += offsets
+        blended = blended.reshape(self.shape[0], 2, self.n_inputs + 2, -1)
+        # Σ_l w_l a_l · [1; s] per bound, over its total (Eq. (18)).
+        if self.n_inputs == 1:
+            numerators = blended[:, :, 1] * X[:, 0]
+        else:
+            numerators = np.einsum("rbin,ni->rbn", blended[:, :, 1:-1], X)
+        numerators += blended[:, :, 0]
+        numerators /= blended[:, :, -1]
+        y = numerators.sum(axis=1).T
         if not return_std:
             return y
         return y, np.sqrt(np.sum(memberships * self.variance, axis=1)).T
