@@ -59,7 +59,7 @@ class Evaluator:
         )
 
     def _inputs(self, X):
-        """``X`` as a finite float64 array of shape (n_samples, n_features_in_)."""
+        """``X`` as a finite float64 array of shape (n_samples, n_features)."""
         X = np.asarray(X, dtype=np.float64)
         if X.ndim != 2 or X.shape[1] != self.n_features_in_:
             raise ValueError(
@@ -74,11 +74,11 @@ class Evaluator:
 
         Parameters
         ----------
-        X : array-like of shape (n_samples, n_features_in_)
+        X : array-like of shape (n_samples, n_features)
 
         Returns
         -------
-        y : ndarray of shape (n_samples,) or (n_samples, n_outputs_)
+        y : ndarray of shape (n_samples,) or (n_samples, n_outputs)
             1-D when the estimator was fitted on a 1-D ``y``.
         """
         y = self._evaluate(self._inputs(X), 0)[0]
@@ -89,7 +89,7 @@ class Evaluator:
 
         Parameters
         ----------
-        X : array-like of shape (n_samples, n_features_in_)
+        X : array-like of shape (n_samples, n_features)
         order : {0, 1, 2}, default=2
             1 adds the velocity ``dY[n, r, i] = ∂ξ_r/∂s_i``, 2 the acceleration
             ``d2Y[n, r, i, j]`` too (for a time input).
