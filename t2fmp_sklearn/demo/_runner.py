@@ -5,6 +5,7 @@ also draw a figure through ``context.figure(name)`` (a no-op without matplotlib)
 Sections run in the order of :data:`SECTIONS`.
 """
 
+from ._deployment import deployment_section
 from ._fmpec import fmpec_sections
 from ._learning import clustering_section, reproduction_section
 from ._modulation import modulation_section, superposition_section
@@ -15,6 +16,7 @@ SECTIONS = [
     modulation_section,
     superposition_section,
     *fmpec_sections,
+    deployment_section,
 ]
 
 
