@@ -18,6 +18,7 @@ _INSTANCE_PARAMS = {
     "GMRRegressor": {"n_components": 2, "init_params": "k-means++", "random_state": 0},
     "KMPRegressor": {"n_components": 2, "init_params": "k-means++", "random_state": 0},
     "Type2FuzzyRegressor": {"n_clusters": 2, "random_state": 0},
+    "QuaternionTangentSpace": {"quaternion_columns": [0, 1, 2, 3]},
     "TrajectoryModulator": {
         "estimator": Type2FuzzyRegressor(n_clusters=2, random_state=0)
     },
@@ -41,8 +42,37 @@ _CHECKED_ELSEWHERE = {
     "FMPEC": "tests/environment/test_fmpec_checks.py",
 }
 
+# The checks that fit on tables of 3 columns, fewer than a quaternion needs: they
+# fail at the check of quaternion_columns; tests/orientation/test_tangent.py tests
+# the same conventions on pose tables.
+_THREE_COLUMN_CHECKS = (
+    "check_fit_score_takes_y",
+    "check_estimators_overwrite_params",
+    "check_dont_overwrite_parameters",
+    "check_estimators_fit_returns_self",
+    "check_readonly_memmap_input",
+    "check_pipeline_consistency",
+    "check_estimators_nan_inf",
+    "check_estimators_pickle",
+    "check_f_contiguous_array_estimator",
+    "check_transformer_data_not_an_array",
+    "check_transformer_general",
+    "check_transformer_preserve_dtypes",
+    "check_methods_sample_order_invariance",
+    "check_methods_subset_invariance",
+    "check_dict_unchanged",
+    "check_fit_idempotent",
+    "check_fit_check_is_fitted",
+    "check_n_features_in",
+    "check_fit2d_predict1d",
+)
+
 # Checks that are expected to fail, with the reason.
 _EXPECTED_FAILED_CHECKS = {
+    "QuaternionTangentSpace": {
+        name: "the check's data have 3 columns; a quaternion needs 4"
+        for name in _THREE_COLUMN_CHECKS
+    },
     "EnvironmentClassifier": {
         # The G-K seeding, as for GKClustering below.
         "check_sample_weight_equivalence_on_dense_data": (
@@ -78,7 +108,14 @@ _EXPECTED_FAILED_CHECKS = {
 def public_estimators():
     """Every public estimator class exported by the package and its subpackages."""
     modules = [t2fmp_sklearn]
-    for name in ("baselines", "cluster", "environment", "fuzzy", "primitives"):
+    for name in (
+        "baselines",
+        "cluster",
+        "environment",
+        "fuzzy",
+        "orientation",
+        "primitives",
+    ):
         modules.append(getattr(__import__(f"t2fmp_sklearn.{name}"), name))
     found = {}
     for module in modules:

@@ -1,19 +1,24 @@
 """Demonstration data and point clouds: embedded generators and file loaders.
 
-The generators (:func:`make_letter_demos`, :func:`make_point_cloud`) are the
-package's own data and need no download; the loaders read users' files in the
-PbDlib/LASA MAT-file, CSV and point-cloud (text, ASCII PCD) formats.
+The generators (:func:`make_letter_demos`, :func:`make_pose_demos`,
+:func:`make_point_cloud`) are the package's own data and need no download; the
+loaders read users' files in the PbDlib/LASA MAT-file, CSV, pose-table and
+point-cloud (text, ASCII PCD) formats.
 """
 
 from ._letters import LETTERS, make_letter_demos
 from ._loaders import load_demonstrations, load_point_cloud
 from ._point_clouds import POINT_CLOUD_SHAPES, make_point_cloud
+from ._poses import POSE_COLUMNS, load_pose_table, make_pose_demos
 
 __all__ = [
     "LETTERS",
     "POINT_CLOUD_SHAPES",
+    "POSE_COLUMNS",
     "load_demonstrations",
     "load_point_cloud",
+    "load_pose_table",
     "make_letter_demos",
     "make_point_cloud",
+    "make_pose_demos",
 ]

@@ -1,5 +1,6 @@
 """Trajectory metrics: the paper's Et, St, Em, smoothness as executed, scorers."""
 
+from ._orientation import angular_velocity, geodesic_angle, mean_orientation_error
 from ._scorers import (
     get_scorer,
     modulation_error_scorer,
@@ -23,12 +24,15 @@ from ._trajectory import (
 )
 
 __all__ = [
+    "angular_velocity",
     "demonstration_mean",
     "demonstration_median",
     "finite_derivatives",
+    "geodesic_angle",
     "get_scorer",
     "largest_acceleration_step",
     "largest_velocity_step",
+    "mean_orientation_error",
     "modulation_error",
     "modulation_error_scorer",
     "refinement_test",

@@ -1,0 +1,13 @@
+"""Orientation: unit quaternions learnt as rotation vectors in a tangent space.
+
+:class:`QuaternionTangentSpace` is a target transformer for scikit-learn's
+:class:`~sklearn.compose.TransformedTargetRegressor`: a T2FMP learns positions and
+the rotation vectors of the orientations at their mean rotation, and predicts unit
+quaternions. :func:`pose_primitive_parts` unwraps such a fitted primitive into the
+rule set that the wrappers modulate and the transformer that maps it back to poses.
+"""
+
+from ._tangent import QuaternionTangentSpace
+from ._wrapped import pose_primitive_parts
+
+__all__ = ["QuaternionTangentSpace", "pose_primitive_parts"]
