@@ -39,6 +39,7 @@ from sklearn.exceptions import ConvergenceWarning
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from ..fuzzy import Type2FuzzyRegressor, refit_consequents
+from ..orientation import fit_pose_primitive, join_pose_rules
 from ..utils import HasMethods, Interval, StrOptions, _fit_context, check_groups
 from ._certification import check_path, classifier_form, core_surface
 from ._classifier import EnvironmentClassifier
@@ -191,7 +192,11 @@ class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator)
     estimator : Type2FuzzyRegressor or None, default=None
         The T2FMP of the positions (cloned and fitted; the given object is never
         modified). ``None``: ``Type2FuzzyRegressor()``. Its own ``constraints`` are
-        kept in every regulation.
+        kept in every regulation. A pose primitive (a
+        :class:`~sklearn.compose.TransformedTargetRegressor` around a T2FMP with a
+        :class:`~t2fmp_sklearn.orientation.QuaternionTangentSpace`) is fitted to
+        the poses; its regressor learns and FMPEC regulates the positions, and
+        the learnt orientations are kept.
     environment : EnvironmentClassifier or None, default=None
         The collision classifier ``Γ``. With ``cloud=None`` it must be fitted and is
         used as it is (wrap it in :class:`sklearn.frozen.FrozenEstimator` to keep
@@ -265,7 +270,11 @@ class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator)
         ``predict`` uses it.
     rules_ : RuleSet
         The rules of ``estimator_`` (the regulated model of each output), which
-        :meth:`predict` reproduces.
+        :meth:`predict` reproduces; for a pose primitive, the regulated position
+        models and the learnt rotation-vector models, in the transformer's layout.
+    transformer_ : fitted transformer or None
+        A pose primitive's transformer, through which :meth:`predict` maps
+        ``rules_`` back to poses (None otherwise).
     original_estimator_ : Type2FuzzyRegressor
         The T2FMP fitted to the demonstrations, before regulation.
     environment_ : EnvironmentClassifier
@@ -510,10 +519,14 @@ class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator)
         self : FMPEC
             The fitted estimator.
         """
+        # A pose primitive: FMPEC regulates its positions, keeps its orientations.
+        primitive, estimator, y = fit_pose_primitive(
+            self.estimator, X, y, groups
+        )
         X, y, groups = self._validate_fit_data(X, y, groups)
         self.n_outputs_ = y.shape[1]
         self.environment_ = self._fitted_environment(self.n_outputs_)
-        self.original_estimator_ = self._fitted_estimator(X, y, groups)
+        self.original_estimator_ = self._fitted_estimator(X, y, groups, estimator)
         self.evaluation_inputs_ = self._evaluation_inputs(X, groups)
         self.original_trajectory_ = self.original_estimator_.predict(
             self.evaluation_inputs_
@@ -534,6 +547,9 @@ class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator)
             else float(self.plane_offset)
         )
         self._regulate(X, y)
+        self.transformer_ = None if primitive is None else primitive.transformer_
+        if primitive is not None:
+            self.rules_ = join_pose_rules(primitive, self.rules_)
         return self
 
     def _validate_fit_data(self, X, y, groups):
@@ -548,9 +564,9 @@ class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator)
             )
         return X, y, check_groups(groups, X.shape[0])
 
-    def _fitted_estimator(self, X, y, groups):
+    def _fitted_estimator(self, X, y, groups, estimator):
         """A clone of the T2FMP fitted to the data (``consequent`` set on it)."""
-        estimator = Type2FuzzyRegressor() if self.estimator is None else self.estimator
+        estimator = Type2FuzzyRegressor() if estimator is None else estimator
         if not isinstance(estimator, Type2FuzzyRegressor):
             raise TypeError(
                 "FMPEC regulates the rules of a T2FMP: estimator must be a "
@@ -682,6 +698,8 @@ class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator)
         """
         check_is_fitted(self)
         X = validate_data(self, X, dtype=np.float64, reset=False)
+        if self.transformer_ is not None:
+            return self.transformer_.inverse_transform(self.rules_.predict(X))
         return self.estimator_.predict(X)
 
     def __sklearn_tags__(self):

@@ -8,6 +8,19 @@ rule set that the wrappers modulate and the transformer that maps it back to pos
 """
 
 from ._tangent import QuaternionTangentSpace
-from ._wrapped import pose_primitive_parts
+from ._wrapped import (
+    common_transformer,
+    fit_pose_primitive,
+    join_pose_rules,
+    model_outputs,
+    pose_primitive_parts,
+)
 
-__all__ = ["QuaternionTangentSpace", "pose_primitive_parts"]
+__all__ = [
+    "QuaternionTangentSpace",
+    "common_transformer",
+    "fit_pose_primitive",
+    "join_pose_rules",
+    "model_outputs",
+    "pose_primitive_parts",
+]

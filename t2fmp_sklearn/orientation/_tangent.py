@@ -102,6 +102,11 @@ class QuaternionTangentSpace(TransformerMixin, BaseEstimator):
         Column names, when the table has string column names.
     n_features_out_ : int
         ``n_features_in_ - 1``.
+    passthrough_columns_ : ndarray of int
+        The columns of the pose table that are not the quaternion (positions), in
+        order; they are the columns of the tangent table but ``tangent_columns_``.
+    tangent_columns_ : ndarray of shape (3,) of int
+        The columns of the rotation vector in the tangent table.
 
     See Also
     --------
@@ -168,10 +173,10 @@ class QuaternionTangentSpace(TransformerMixin, BaseEstimator):
         others = np.setdiff1d(np.arange(n_features), columns)
         before = others[others < first]
         self._quaternion = columns
-        self._others = others
+        self.passthrough_columns_ = others
         # The tangent takes the place of the first quaternion column.
-        self._tangent = np.arange(len(before), len(before) + 3)
-        self._kept = np.setdiff1d(np.arange(n_features - 1), self._tangent)
+        self.tangent_columns_ = np.arange(len(before), len(before) + 3)
+        self._kept = np.setdiff1d(np.arange(n_features - 1), self.tangent_columns_)
 
     @_fit_context(prefer_skip_nested_validation=True)
     def fit(self, X, y=None):
@@ -243,8 +248,8 @@ class QuaternionTangentSpace(TransformerMixin, BaseEstimator):
         )
         tangent = (self.reference_.inv() * rotations).as_rotvec()
         Xt = np.empty((X.shape[0], self.n_features_out_))
-        Xt[:, self._kept] = X[:, self._others]
-        Xt[:, self._tangent] = tangent
+        Xt[:, self._kept] = X[:, self.passthrough_columns_]
+        Xt[:, self.tangent_columns_] = tangent
         return Xt
 
     def transform_partial(self, X):
@@ -286,8 +291,8 @@ class QuaternionTangentSpace(TransformerMixin, BaseEstimator):
         filled = X.copy()
         filled[np.ix_(free, self._quaternion)] = self._reference_quat
         Xt = self._to_tangent(np.nan_to_num(filled, nan=0.0))
-        Xt[:, self._kept] = X[:, self._others]  # NaN positions stay free
-        Xt[np.ix_(free, self._tangent)] = np.nan
+        Xt[:, self._kept] = X[:, self.passthrough_columns_]  # NaN positions stay free
+        Xt[np.ix_(free, self.tangent_columns_)] = np.nan
         return Xt
 
     def inverse_transform(self, X):
@@ -311,10 +316,10 @@ class QuaternionTangentSpace(TransformerMixin, BaseEstimator):
                 f"{self.n_features_out_}."
             )
         rotations = self.reference_ * Rotation.from_rotvec(
-            _periodic_rotvec(X[:, self._tangent])
+            _periodic_rotvec(X[:, self.tangent_columns_])
         )
         poses = np.empty((X.shape[0], self.n_features_in_))
-        poses[:, self._others] = X[:, self._kept]
+        poses[:, self.passthrough_columns_] = X[:, self._kept]
         poses[:, self._quaternion] = rotations.as_quat(scalar_first=self.scalar_first)
         return poses
 
@@ -345,8 +350,8 @@ class QuaternionTangentSpace(TransformerMixin, BaseEstimator):
                 f"{self.n_features_in_}."
             )
         names = np.empty(self.n_features_out_, dtype=object)
-        names[self._kept] = input_features[self._others]
-        names[self._tangent] = TANGENT_NAMES
+        names[self._kept] = input_features[self.passthrough_columns_]
+        names[self.tangent_columns_] = TANGENT_NAMES
         return names
 
     def __sklearn_tags__(self):

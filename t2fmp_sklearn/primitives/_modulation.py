@@ -33,7 +33,8 @@ import numpy as np
 from sklearn.base import BaseEstimator, MetaEstimatorMixin, RegressorMixin, clone
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from ..fuzzy import RuleSet, RuleSetMixin, Type2FuzzyRegressor
+from ..fuzzy import RuleSetMixin, Type2FuzzyRegressor
+from ..orientation import model_outputs, pose_primitive_parts
 from ..utils import (
     HasMethods,
     Interval,
@@ -98,7 +99,12 @@ class TrajectoryModulator(
         :class:`~t2fmp_sklearn.fuzzy.RuleSet` (one model per output), such as
         :class:`~t2fmp_sklearn.Type2FuzzyRegressor` (None: its defaults). Cloned and
         fitted by :meth:`fit`; a fitted primitive wrapped in
-        :class:`sklearn.frozen.FrozenEstimator` is used as it is.
+        :class:`sklearn.frozen.FrozenEstimator` is used as it is. A pose primitive,
+        a :class:`~sklearn.compose.TransformedTargetRegressor` around such an
+        estimator with a
+        :class:`~t2fmp_sklearn.orientation.QuaternionTangentSpace` transformer, is
+        modulated in the tangent space: via-poses are given as poses (a
+        quaternion fixed or NaN whole) and met exactly.
     via_inputs : array-like of shape (n_via, n_features) or None, default=None
         Inputs ``ŝ(i)`` of the via-points (e.g. via-times), finite; inside or outside
         the demonstrated range.
@@ -171,6 +177,12 @@ class TrajectoryModulator(
     replaced_rules_ : ndarray of shape (n_outputs, n_via) of int
         Index of the learned rule that via-point ``i`` replaced (Eq. (21)); -1 where
         none was replaced.
+    transformer_ : fitted transformer or None
+        The pose primitive's transformer, through which :meth:`predict` maps the
+        rules' outputs back to poses (None for a primitive of the outputs
+        themselves). ``rules_``, ``predict_derivatives`` and the per-output
+        attributes then refer to the rules' outputs (positions and rotation
+        vectors).
     threshold_ : ndarray of shape (n_outputs,)
         ``ζ`` of each output model.
     n_outputs_ : int
@@ -312,16 +324,21 @@ class TrajectoryModulator(
         return self
 
     def _check_primitive(self, X, y):
-        """The primitive exposes one type-2 fuzzy model per output of ``y``."""
-        rules = getattr(self.estimator_, "rules_", None)
-        if not isinstance(rules, RuleSet):
+        """The primitive exposes one type-2 fuzzy model per output of ``y`` (of
+        its transformer's output, for a pose primitive)."""
+        rules, transformer = pose_primitive_parts(self.estimator_)
+        if rules is None:
             raise TypeError(
                 "The estimator must expose its fitted type-2 fuzzy models as "
-                "`rules_` (a RuleSet), as Type2FuzzyRegressor does; got "
+                "`rules_` (a RuleSet), as Type2FuzzyRegressor does, or be a "
+                "TransformedTargetRegressor around one; got "
                 f"{type(self.estimator_).__name__}."
             )
         models = rules.models
-        n_outputs = 1 if y.ndim == 1 else y.shape[1]
+        self.n_outputs_ = 1 if y.ndim == 1 else y.shape[1]
+        n_outputs = self.n_outputs_
+        if transformer is not None:
+            n_outputs = model_outputs(transformer, y[:1].reshape(1, -1)).shape[1]
         n_inputs = models[0].centers.shape[1] - 1
         if len(models) != n_outputs or n_inputs != X.shape[1]:
             raise ValueError(
@@ -329,13 +346,15 @@ class TrajectoryModulator(
                 f"input(s), but the data have {n_outputs} output(s) and {X.shape[1]} "
                 "input(s)."
             )
-        self.n_outputs_ = n_outputs
         self._single_output = y.ndim == 1
+        self.transformer_ = transformer
+        self._learned_rules = rules
+        self._n_models = n_outputs
 
     def _prepare(self, X):
         """What :meth:`modulate` needs of the learned models, computed once."""
-        models = self.estimator_.rules_.models
-        self._reference = modulation_reference(self.estimator_.rules_, X)
+        models = self._learned_rules.models
+        self._reference = modulation_reference(self._learned_rules, X)
         self._inverse_cache = {}  # shared by the modulators that modulate() returns
         self._input_range = np.stack([X.min(axis=0), X.max(axis=0)])
         n_inputs = X.shape[1]
@@ -349,15 +368,15 @@ class TrajectoryModulator(
             return AUTO_THRESHOLD_FRACTION * self._centre_spacing
         thresholds = np.asarray(self.threshold, dtype=float).ravel()
         if thresholds.size == 1:
-            thresholds = np.repeat(thresholds, self.n_outputs_)
+            thresholds = np.repeat(thresholds, self._n_models)
         if (
             np.ndim(self.threshold) > 1
-            or thresholds.size != self.n_outputs_
+            or thresholds.size != self._n_models
             or not np.all(thresholds >= 0)
         ):
             raise ValueError(
                 "threshold must be 'auto', a non-negative float or one non-negative "
-                f"float per output ({self.n_outputs_}), got {self.threshold!r}."
+                f"float per output model ({self._n_models}), got {self.threshold!r}."
             )
         return thresholds
 
@@ -365,7 +384,7 @@ class TrajectoryModulator(
         """Constraint rows per output: {output: [(via positions, C, d), ...]}."""
         rows = {}
         for constraint in self.via_constraints or []:
-            output = constraint_output(constraint, self.n_outputs_, "via_constraints")
+            output = constraint_output(constraint, self._n_models, "via_constraints")
             positions, C, d, _ = constraint.rows(
                 self.n_features_in_, n_via, self._input_range
             )
@@ -383,9 +402,9 @@ class TrajectoryModulator(
             if len(inputs) == len(via_inputs):
                 everyone = np.arange(len(via_inputs))
                 via_sets = [(via_inputs, column) for column in via_outputs.T]
-                return via_sets, [(everyone, everyone)] * self.n_outputs_, {}
+                return via_sets, [(everyone, everyone)] * self._n_models, {}
         via_sets, positions, rows = [], [], {}
-        for r in range(self.n_outputs_):
+        for r in range(self._n_models):
             fixed = np.flatnonzero(~np.isnan(via_outputs[:, r]))
             if fixed.size == 0:
                 via_sets.append(None)
@@ -405,12 +424,13 @@ class TrajectoryModulator(
         """Modulate every output model of the primitive (Algorithm 2, steps 1-3)."""
         n_via = via_inputs.shape[0]
         constraint_rows = self._constraint_rows(n_via) if n_via else {}
+        # A pose primitive's rules meet the via-poses' positions and rotation vectors.
         via_sets, positions, rows = self._via_sets(
-            via_inputs, via_outputs, constraint_rows
+            via_inputs, model_outputs(self.transformer_, via_outputs), constraint_rows
         )
         thresholds = self._thresholds()
         rules, structure = modulate_models(
-            self.estimator_.rules_,
+            self._learned_rules,
             via_sets,
             thresholds=thresholds,
             reference=self._reference,
@@ -421,7 +441,7 @@ class TrajectoryModulator(
             solver_options=self.solver_options,
             cache=self._inverse_cache,
         )
-        shape = (self.n_outputs_, n_via)
+        shape = (self._n_models, n_via)
         via_rules = np.full(shape, -1)
         nearest_rules_ = np.full(shape, -1)
         replaced = np.full(shape, -1)
@@ -494,6 +514,9 @@ class TrajectoryModulator(
         "_inverse_cache",
         "_input_range",
         "_centre_spacing",
+        "transformer_",
+        "_learned_rules",
+        "_n_models",
     )
 
     def _with_learned_state(self, via_inputs, via_outputs):
@@ -513,3 +536,31 @@ class TrajectoryModulator(
                 setattr(modulator, name, getattr(self, name))
         return modulator
 
+    def predict(self, X, return_std=False):
+        """The modulated trajectory at inputs ``X``, Eqs. (15)-(18).
+
+        For a pose primitive, the rules' outputs (positions and rotation vectors)
+        mapped back to poses by the primitive's transformer.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Query inputs.
+        return_std : bool, default=False
+            Also return the band of Eq. (19) (not for a pose primitive: the band
+            of a rotation vector is no band of a quaternion).
+
+        Returns
+        -------
+        y : ndarray of shape (n_samples,) or (n_samples, n_outputs)
+        std : ndarray of the same shape, only if ``return_std``
+        """
+        transformer = getattr(self, "transformer_", None)
+        if transformer is None:
+            return super().predict(X, return_std)
+        if return_std:
+            raise ValueError(
+                "return_std=True is not available for a pose primitive; take the "
+                "band of the rules' outputs from rules_.predict."
+            )
+        return transformer.inverse_transform(super().predict(X))

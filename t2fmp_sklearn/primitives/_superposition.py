@@ -34,6 +34,7 @@ from sklearn.utils import Bunch
 from sklearn.utils.validation import check_is_fitted, has_fit_parameter, validate_data
 
 from ..fuzzy import RuleSet
+from ..orientation import common_transformer, model_outputs, pose_primitive_parts
 from ..utils import Interval, StrOptions, _BaseComposition, _fit_context, check_order
 from ._superposition_math import (
     distance_products,
@@ -156,10 +157,10 @@ def _fitted_rules(candidate):
 
     A fitted estimator whose ``rules_`` is a :class:`~t2fmp_sklearn.fuzzy.RuleSet`
     predicts that rule set's reproduction (a T2FMP, a modulator, FMPEC; also
-    behind a ``FrozenEstimator``, which exposes its estimator's attributes).
+    behind a ``FrozenEstimator``, which exposes its estimator's attributes), or,
+    for a pose primitive, the rules of the tangent-space outputs.
     """
-    rules = getattr(candidate, "rules_", None)
-    return rules if isinstance(rules, RuleSet) else None
+    return pose_primitive_parts(candidate)[0]
 
 
 def _distinct_keypoints(inputs, outputs, owners):
@@ -263,6 +264,11 @@ class TrajectorySuperposition(MultiOutputMixin, RegressorMixin, _BaseComposition
         The candidate each keypoint came from (-1: given in ``keypoints``).
     input_scale_ : float
         ``λ`` used (0 for ``distance="output"``).
+    transformer_ : fitted transformer or None
+        For pose candidates, their common transformer: the candidates are blended
+        in its space (positions and rotation vectors) and :meth:`predict` maps
+        the result back to poses; :meth:`predict_derivatives` and
+        :meth:`candidate_memberships` are those of the blended outputs.
     n_outputs_ : int
         Number of outputs.
     n_features_in_ : int
@@ -420,24 +426,43 @@ class TrajectorySuperposition(MultiOutputMixin, RegressorMixin, _BaseComposition
             fitted.append(candidate)
         self.estimators_ = fitted
         self.named_estimators_ = Bunch(**dict(zip(names, fitted, strict=True)))
+        y_model = self._model_space(y.reshape(len(y), -1))
         self._check_candidate_outputs(names, X[:1])
         self._rules = self._candidate_rules()
         self._collect_keypoints()
-        extent = np.ptp(y.reshape(len(y), -1), axis=0)
+        self._model_keypoints = model_outputs(self.transformer_, self.keypoint_outputs_)
+        extent = np.ptp(y_model, axis=0)
         self.input_scale_ = self._input_scale(X, extent)
         self._check_reached(float(np.max(extent)))
         return self
+
+    def _model_space(self, y):
+        """The outputs blended: ``y``, or for pose candidates their rules' outputs.
+
+        Pose candidates (a TransformedTargetRegressor around a T2FMP, or a
+        wrapper around one) are blended in their transformer's space (positions
+        and rotation vectors at one reference rotation) and mapped back to poses,
+        so that the superposed quaternions are unit and meet the keypoint poses.
+        """
+        self.transformer_ = common_transformer(self.estimators_, y)
+        if self.transformer_ is None:
+            self._n_models = self.n_outputs_
+            return y
+        y_model = self.transformer_.transform(y)
+        self._n_models = y_model.shape[1]
+        return y_model
 
     def _check_candidate_outputs(self, names, X):
         """Every candidate predicts the outputs of ``y``, one column per output."""
         for name, candidate in zip(names, self.estimators_, strict=True):
             rules = _fitted_rules(candidate)
+            expected = self.n_outputs_
             if rules is not None:
-                n_outputs = rules.n_outputs
+                n_outputs, expected = rules.n_outputs, self._n_models
             else:
                 prediction = np.asarray(candidate.predict(X))
                 n_outputs = 1 if prediction.ndim == 1 else prediction.shape[1]
-            if n_outputs != self.n_outputs_:
+            if n_outputs != expected:
                 raise ValueError(
                     f"Candidate {name!r} predicts {n_outputs} output(s), but y has "
                     f"{self.n_outputs_}: every candidate of a superposition must "
@@ -503,7 +528,7 @@ class TrajectorySuperposition(MultiOutputMixin, RegressorMixin, _BaseComposition
     def _candidate_rules(self):
         """The rule sets of every candidate as one, or None if one has none."""
         rules = [_fitted_rules(candidate) for candidate in self.estimators_]
-        if any(r is None or r.n_outputs != self.n_outputs_ for r in rules):
+        if any(r is None or r.n_outputs != self._n_models for r in rules):
             return None
         return RuleSet.concatenate(rules)
 
@@ -531,7 +556,7 @@ class TrajectorySuperposition(MultiOutputMixin, RegressorMixin, _BaseComposition
         if len(self.keypoint_inputs_) == 0:
             return
         outputs = self._candidate_outputs(self.keypoint_inputs_)
-        gap = np.nan_to_num(np.abs(outputs - self.keypoint_outputs_[None]), nan=0.0)
+        gap = np.nan_to_num(np.abs(outputs - self._model_keypoints[None]), nan=0.0)
         missed = np.flatnonzero(gap.max(axis=2).min(axis=0) > _REACH_RTOL * extent)
         if missed.size:
             warnings.warn(
@@ -545,7 +570,7 @@ class TrajectorySuperposition(MultiOutputMixin, RegressorMixin, _BaseComposition
     def _memberships(self, X, outputs):
         log_distances = keypoint_log_distances(
             outputs,
-            self.keypoint_outputs_,
+            self._model_keypoints,
             inputs=X,
             keypoint_inputs=self.keypoint_inputs_,
             input_scale=self.input_scale_,
@@ -586,6 +611,8 @@ class TrajectorySuperposition(MultiOutputMixin, RegressorMixin, _BaseComposition
         X = validate_data(self, X, dtype=np.float64, reset=False)
         outputs = self._candidate_outputs(X)
         trajectory = superpose(outputs, self._memberships(X, outputs))
+        if self.transformer_ is not None:
+            return self.transformer_.inverse_transform(trajectory)
         return trajectory[:, 0] if self._single_output else trajectory
 
     def predict_derivatives(self, X, order=2):
@@ -625,7 +652,7 @@ class TrajectorySuperposition(MultiOutputMixin, RegressorMixin, _BaseComposition
             candidates,
             X,
             self.keypoint_inputs_,
-            self.keypoint_outputs_,
+            self._model_keypoints,
             self.input_scale_,
         )
         priorities = priority_derivatives(distance_products(distances), self.fuzzifier)
