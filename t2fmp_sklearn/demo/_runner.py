@@ -8,6 +8,7 @@ Sections run in the order of :data:`SECTIONS`.
 from ._fmpec import fmpec_sections
 from ._learning import clustering_section, reproduction_section
 from ._modulation import modulation_section, superposition_section
+from ._orientation import orientation_section
 
 SECTIONS = [
     clustering_section,
@@ -15,6 +16,7 @@ SECTIONS = [
     modulation_section,
     superposition_section,
     *fmpec_sections,
+    orientation_section,
 ]
 
 
