@@ -334,7 +334,7 @@ class QuaternionTangentSpace(TransformerMixin, BaseEstimator):
 
         Returns
         -------
-        names : ndarray of str, shape (n_features_out_,)
+        names : ndarray of str, shape (`n_features_out_`,)
         """
         check_is_fitted(self)
         if input_features is None:
