@@ -26,6 +26,7 @@ __getattr__, __dir__, __all__ = attach(
         "export",
         "fuzzy",
         "metrics",
+        "orientation",
         "primitives",
         "utils",
     ),

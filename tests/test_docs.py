@@ -253,7 +253,11 @@ _LITERAL = re.compile(r"``(?:t2fmp_sklearn\.)?([A-Za-z_]\w*(?:\.\w+)+)``")
 def code_paths(text):
     """The dotted code paths (``fuzzy._stack.ModelStack``) quoted in a page."""
     paths = {match.group(1) for match in _LITERAL.finditer(text)}
-    return sorted(path for path in paths if path.split(".")[0] in _CODE_ROOTS)
+    return sorted(
+        path
+        for path in paths
+        if path.split(".")[0] in _CODE_ROOTS and path.rsplit(".", 1)[1] != "py"
+    )
 
 
 def resolves(path):
@@ -288,7 +292,10 @@ def test_code_paths_in_pages_exist(page):
 
 
 def test_code_path_check_finds_a_moved_function():
-    text = "``fuzzy._stack.ModelStack`` and ``cluster._fuzzy_math.block_memberships``"
+    text = (
+        "``fuzzy._stack.ModelStack``, ``cluster._fuzzy_math.block_memberships`` "
+        "and the file ``_lazy.py``"
+    )
     assert code_paths(text) == [
         "cluster._fuzzy_math.block_memberships",
         "fuzzy._stack.ModelStack",

@@ -9,6 +9,7 @@ from ._deployment import deployment_section
 from ._fmpec import fmpec_sections
 from ._learning import clustering_section, reproduction_section
 from ._modulation import modulation_section, superposition_section
+from ._orientation import orientation_section
 
 SECTIONS = [
     clustering_section,
@@ -16,6 +17,7 @@ SECTIONS = [
     modulation_section,
     superposition_section,
     *fmpec_sections,
+    orientation_section,
     deployment_section,
 ]
 

@@ -5,6 +5,11 @@ from .._lazy import attach
 __getattr__, __dir__, __all__ = attach(
     __name__,
     {
+        "._orientation": [
+            "angular_velocity",
+            "geodesic_angle",
+            "mean_orientation_error",
+        ],
         "._scorers": [
             "get_scorer",
             "modulation_error_scorer",
