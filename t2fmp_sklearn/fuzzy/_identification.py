@@ -46,9 +46,10 @@ def demonstration_alignment(X, groups):
         (by the first input, the time, then by the next ones), so that the rows
         may come in any order.
     groups : array-like of shape (n_samples,) or None
-        Demonstration of each sample. All demonstrations must have the same
-        length. Without groups, samples with identical inputs are taken as
-        aligned (the points of different demonstrations at the same time stamp).
+        Demonstration of each sample. Demonstrations of different lengths
+        correspond by normalised phase (:func:`phase_correspondence`). Without
+        groups, samples with identical inputs are taken as aligned (the points of
+        different demonstrations at the same time stamp).
 
     Returns
     -------
@@ -88,12 +89,6 @@ def aligned_positions(X, groups):
         return alignment, notes
     _, inverse, counts = np.unique(groups, return_inverse=True, return_counts=True)
     inverse = inverse.ravel()
-    if np.unique(counts).size > 1:
-        raise ValueError(
-            "membership_spread='auto' needs demonstrations of equal length to align "
-            f"them (Eq. (8)); found lengths {sorted(set(counts.tolist()))}. Resample "
-            "the demonstrations or set membership_spread to a number."
-        )
     # Rank of each sample within its group, in the order of its inputs.
     order = np.lexsort((*X.T[::-1], inverse))
     repeats = (np.diff(X[order, 0]) == 0) & (np.diff(inverse[order]) == 0)
@@ -108,7 +103,39 @@ def aligned_positions(X, groups):
     rank[order] = np.arange(len(inverse)) - np.repeat(
         np.cumsum(counts) - counts, counts
     )
-    return rank, notes
+    return phase_correspondence(rank, counts[inverse]), notes
+
+
+def phase_correspondence(rank, length):
+    """Eq. (8) labels of demonstrations of any lengths, by normalised phase.
+
+    Sample ``k`` of a demonstration of ``N_h`` samples has the phase
+    ``k / (N_h - 1)``. The ``N = min_h N_h`` points of Eq. (8) are the phases
+    ``n / (N - 1)``, and point ``n`` of demonstration ``h`` is its sample nearest
+    in phase, ``round(n (N_h - 1) / (N - 1))``: distinct samples, since
+    ``N_h >= N``. The other samples take a label of their own (Eq. (8) skips
+    them). For demonstrations of equal length the labels are the ranks.
+
+    Parameters
+    ----------
+    rank : ndarray of shape (n_samples,) of int
+        Position ``k`` of each sample in its demonstration, 0 to ``N_h - 1``.
+    length : ndarray of shape (n_samples,) of int
+        Length ``N_h`` of each sample's demonstration.
+
+    Returns
+    -------
+    alignment : ndarray of shape (n_samples,) of int
+        In 0..N-1 for the corresponding samples, at least N for the others.
+    """
+    n_points = int(length.min())
+    span = np.maximum(length - 1, 1)
+    # The point of Eq. (8) nearest in phase, and whether this sample is the one
+    # its demonstration gives to that point.
+    point = np.rint(rank * (n_points - 1) / span).astype(int)
+    chosen = np.rint(point * span / max(n_points - 1, 1)).astype(int) == rank
+    unmatched = n_points + np.arange(rank.size)
+    return np.where(chosen, point, unmatched)
 
 
 def canonical_order(X, Y, groups=None, sample_weight=None):

@@ -220,12 +220,15 @@ class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
         ``"k-means++"`` or ``"random"`` (each output model is clustered on its own
         standardised data).
     membership_spread : "auto" or float, default="auto"
-        ``Δμ`` of Eqs. (9) and (16). ``"auto"``: Eq. (8), from the aligned
-        demonstrations given as ``groups`` to :meth:`fit` (all of equal length); without
-        ``groups``, samples with identical inputs are taken as aligned (the points of
-        several demonstrations at the same time stamp), and when no input repeats
-        ``Δμ = 0``. A float in [0, 1] sets ``Δμ`` of every rule; ``0.0`` with
-        ``output_spread=False`` is the type-1 model.
+        ``Δμ`` of Eqs. (9) and (16). ``"auto"``: Eq. (8), from the demonstrations
+        given as ``groups`` to :meth:`fit`, their samples corresponding by
+        normalised phase (sample ``k`` of ``N_h`` at phase ``k / (N_h - 1)``, on
+        the ``N = min_h N_h`` points of Eq. (8); for equal lengths, sample ``n``
+        of every demonstration); without ``groups``, samples with identical inputs
+        are taken as aligned (the points of several demonstrations at the same time
+        stamp), and when no input repeats ``Δμ = 0``. A float in [0, 1] sets
+        ``Δμ`` of every rule; ``0.0`` with ``output_spread=False`` is the type-1
+        model.
     output_spread : bool, default=True
         Whether the lower and upper data of Eq. (11) are spread by ``Δξ`` of
         Eq. (10); ``False`` gives equal lower and upper coefficients.
@@ -404,7 +407,9 @@ class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
         groups : array-like of shape (n_samples,), default=None
             Demonstration of each sample, used by ``membership_spread="auto"``
             (Eq. (8)). The rows may come in any order: within a demonstration
-            the samples are aligned in the order of their inputs.
+            the samples are aligned in the order of their inputs. The
+            demonstrations may have different lengths (they correspond by
+            normalised phase in Eq. (8)).
         sample_weight : array-like of shape (n_samples,), default=None
             Non-negative weights of the samples in the clustering and the least
             squares; at least ``n_clusters`` of them positive.

@@ -201,9 +201,6 @@ def test_bad_input_raises(letter):
         Type2FuzzyRegressor(4).fit(X, bad, groups=groups)
     with pytest.raises(ValueError, match="infinity|inf"):
         Type2FuzzyRegressor(4).fit(np.where(X > 1, np.inf, X), y, groups=groups)
-    with pytest.raises(ValueError, match=r"lengths \[150, 200\]"):
-        keep = ~((groups == 2) & (X[:, 0] > 1.49))
-        Type2FuzzyRegressor(4).fit(X[keep], y[keep], groups=groups[keep])
     with pytest.raises(ValueError, match="groups must have shape"):
         Type2FuzzyRegressor(4).fit(X, y, groups=groups[:-1])
     with pytest.raises(ValueError, match="n_clusters=5000"):
