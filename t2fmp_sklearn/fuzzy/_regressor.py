@@ -16,6 +16,7 @@ from sklearn.utils import check_random_state
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from .._fuzzy_math import fuzzy_memberships, squared_norm_distances
+from ..alignment import align_demonstrations
 from ..cluster import GKClustering
 from ..utils import (
     Interval,
@@ -115,6 +116,8 @@ _FIT_METADATA = (
     "n_iter_",
     "_single_output",
     "_input_units",
+    "alignment_reference_",
+    "alignment_warps_",
 )
 
 
@@ -270,6 +273,15 @@ class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
         Keyword arguments of ``cvxpy.Problem.solve`` for the constrained fits
         (Clarabel settings such as ``max_iter``; never a warm start, so that a
         fit does not depend on earlier ones).
+    time_alignment : {None, "dtw"}, default=None
+        ``"dtw"``: :meth:`fit` first aligns the demonstrations given as
+        ``groups`` in time (:func:`~t2fmp_sklearn.alignment.align_demonstrations`,
+        the medoid's time axis, demonstrations at their mean timing; needs the
+        ``alignment`` extra), so that demonstrations of different lengths and
+        speeds are averaged point by point of the movement; the model then runs
+        on the reference's time axis (``alignment_reference_``), and so do the
+        modulation, superposition and collision avoidance built on it. None: the
+        inputs as given.
     random_state : int, RandomState instance or None, default=None
         Seeds the clusterings: one seed per output model is drawn from it, so
         that the models of a fit differ in their seeding but a fit is reproducible.
@@ -295,6 +307,13 @@ class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
         Number of inputs ``I``.
     feature_names_in_ : ndarray of shape (`n_features_in_`,)
         Names of the inputs, when ``X`` has string column names.
+    alignment_reference_ : object
+        With ``time_alignment="dtw"``: the label of the demonstration whose time
+        axis the model uses. None otherwise.
+    alignment_warps_ : ndarray of shape (n_demos, n_reference) or None
+        With ``time_alignment="dtw"``: row ``h``, the time of demonstration ``h``
+        (labels in sorted order) matched with each sample of the reference's
+        time axis; strictly increasing and smooth. None otherwise.
 
     See Also
     --------
@@ -364,6 +383,7 @@ class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
         "softening": [Interval(Real, 0.0, None, closed="left")],
         "constraints": [list, tuple, None],
         "solver_options": [dict, None],
+        "time_alignment": [StrOptions({"dtw"}), None],
         "random_state": ["random_state"],
     }
 
@@ -380,6 +400,7 @@ class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
         consequent="global",
         constraints=None,
         solver_options=None,
+        time_alignment=None,
         random_state=None,
     ):
         self.n_clusters = n_clusters
@@ -392,6 +413,7 @@ class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
         self.consequent = consequent
         self.constraints = constraints
         self.solver_options = solver_options
+        self.time_alignment = time_alignment
         self.random_state = random_state
 
     @_fit_context(prefer_skip_nested_validation=True)
@@ -409,7 +431,7 @@ class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
             (Eq. (8)). The rows may come in any order: within a demonstration
             the samples are aligned in the order of their inputs. The
             demonstrations may have different lengths (they correspond by
-            normalised phase in Eq. (8)).
+            normalised phase in Eq. (8)). Required by ``time_alignment="dtw"``.
         sample_weight : array-like of shape (n_samples,), default=None
             Non-negative weights of the samples in the clustering and the least
             squares; at least ``n_clusters`` of them positive.
@@ -434,6 +456,7 @@ class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
         self.n_outputs_ = Y.shape[1]
         self._single_output = y.ndim == 1
         groups = check_groups(groups, n_samples)
+        X, Y, groups = self._aligned(X, Y, groups, sample_weight)
         # The fit depends on the data, not on the order of its rows (the seeding of
         # the clustering draws rows, and Eq. (8) aligns the rows of each group).
         order = canonical_order(X, Y, groups, sample_weight)
@@ -451,6 +474,27 @@ class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
         self.membership_spread_ = np.array([m.membership_spread for m in models])
         self.n_iter_ = np.array(n_iter)
         return self
+
+    def _aligned(self, X, Y, groups, sample_weight):
+        """The demonstrations on one time axis (``time_alignment="dtw"``), and
+        the ``alignment_reference_`` and ``alignment_warps_`` of the fit."""
+        self.alignment_reference_ = self.alignment_warps_ = None
+        if self.time_alignment is None:
+            return X, Y, groups
+        if groups is None:
+            raise ValueError(
+                "time_alignment='dtw' aligns the demonstrations given as groups: "
+                "pass groups=... to fit (or set time_alignment=None)."
+            )
+        if sample_weight is not None:
+            raise ValueError(
+                "sample_weight cannot be combined with time_alignment='dtw': the "
+                "aligned samples are new points, read between the given ones."
+            )
+        aligned = align_demonstrations(X, Y, groups)
+        self.alignment_reference_ = aligned.reference
+        self.alignment_warps_ = aligned.warps
+        return aligned.X, aligned.y, aligned.groups
 
     def with_rules(self, rules, **params):
         """A new fitted regressor: these rules, this one's parameters and fit data.

@@ -1,4 +1,5 @@
-"""Trajectory metrics: the paper's Et, St, Em, smoothness as executed, scorers."""
+"""Trajectory metrics: the paper's Et, St, Em, smoothness as executed, shape error,
+scorers."""
 
 from ._scorers import (
     get_scorer,
@@ -6,6 +7,7 @@ from ._scorers import (
     smoothness_scorer,
     trajectory_error_scorer,
 )
+from ._shape import shape_error
 from ._smoothness import (
     finite_derivatives,
     largest_acceleration_step,
@@ -34,6 +36,7 @@ __all__ = [
     "refinement_test",
     "rms_acceleration",
     "rms_jerk",
+    "shape_error",
     "smoothness",
     "smoothness_scorer",
     "trajectory_error",
