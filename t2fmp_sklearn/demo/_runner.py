@@ -5,6 +5,7 @@ also draw a figure through ``context.figure(name)`` (a no-op without matplotlib)
 Sections run in the order of :data:`SECTIONS`.
 """
 
+from ._alignment import alignment_section
 from ._fmpec import fmpec_sections
 from ._learning import clustering_section, reproduction_section
 from ._modulation import modulation_section, superposition_section
@@ -12,6 +13,7 @@ from ._modulation import modulation_section, superposition_section
 SECTIONS = [
     clustering_section,
     reproduction_section,
+    alignment_section,
     modulation_section,
     superposition_section,
     *fmpec_sections,
