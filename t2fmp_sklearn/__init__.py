@@ -18,6 +18,7 @@ __getattr__, __dir__, __all__ = attach(
         ".primitives": ["TrajectoryModulator", "TrajectorySuperposition"],
     },
     submodules=(
+        "alignment",
         "baselines",
         "cluster",
         "datasets",

@@ -5,6 +5,7 @@ also draw a figure through ``context.figure(name)`` (a no-op without matplotlib)
 Sections run in the order of :data:`SECTIONS`.
 """
 
+from ._alignment import alignment_section
 from ._deployment import deployment_section
 from ._fmpec import fmpec_sections
 from ._learning import clustering_section, reproduction_section
@@ -14,6 +15,7 @@ from ._orientation import orientation_section
 SECTIONS = [
     clustering_section,
     reproduction_section,
+    alignment_section,
     modulation_section,
     superposition_section,
     *fmpec_sections,

@@ -1,4 +1,5 @@
-"""Trajectory metrics: the paper's Et, St, Em, smoothness as executed, scorers."""
+"""Trajectory metrics: the paper's Et, St, Em, smoothness as executed, shape error,
+scorers."""
 
 from .._lazy import attach
 
@@ -10,6 +11,7 @@ __getattr__, __dir__, __all__ = attach(
             "geodesic_angle",
             "mean_orientation_error",
         ],
+        "._shape": ["shape_error"],
         "._scorers": [
             "get_scorer",
             "modulation_error_scorer",
