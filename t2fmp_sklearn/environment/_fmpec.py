@@ -38,6 +38,7 @@ from sklearn.base import (
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.utils.validation import check_is_fitted, validate_data
 
+from ..alignment import align_demonstrations
 from ..fuzzy import Type2FuzzyRegressor, refit_consequents
 from ..orientation import fit_pose_primitive, join_pose_rules
 from ..utils import HasMethods, Interval, StrOptions, _fit_context, check_groups
@@ -522,6 +523,7 @@ class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator)
         self.n_outputs_ = y.shape[1]
         self.environment_ = self._fitted_environment(self.n_outputs_)
         self.original_estimator_ = self._fitted_estimator(X, y, groups, estimator)
+        X, y, groups = self._on_model_axis(X, y, groups)
         self.evaluation_inputs_ = self._evaluation_inputs(X, groups)
         self.original_trajectory_ = self.original_estimator_.predict(
             self.evaluation_inputs_
@@ -576,6 +578,19 @@ class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator)
         elif self.consequent is not None:
             estimator.set_params(consequent=self.consequent)
         return estimator.fit(X, y, groups=groups)
+
+    def _on_model_axis(self, X, y, groups):
+        """The demonstrations on the time axis of the learnt T2FMP.
+
+        A T2FMP fitted with ``time_alignment="dtw"`` learnt the demonstrations
+        aligned to its reference; the same (deterministic) alignment gives the
+        default evaluation inputs (the reference's time stamps) and the data of
+        the paper's Step C on that axis.
+        """
+        if getattr(self.original_estimator_, "alignment_reference_", None) is None:
+            return X, y, groups
+        aligned = align_demonstrations(X, y, groups)
+        return aligned.X, aligned.y, aligned.groups
 
     def _check_free_ends(self, trajectory):
         """The start and end of the trajectory must be free: FMPEC keeps them."""

@@ -165,11 +165,6 @@ def test_fmpec_regulates_the_aligned_model_given_the_reference_axis():
     assert fmpec.environment_.score_samples(fmpec.predict(T)).min() >= 1.0
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="FMPEC checks the first demonstration's raw inputs, not the axis of a "
-    "time-aligned estimator",
-)
 def test_fmpec_checks_the_reference_axis_by_default():
     X, y, groups = _crossing_demos()
     fmpec = FMPEC(
@@ -180,3 +175,6 @@ def test_fmpec_checks_the_reference_axis_by_default():
     ).fit(X, y, groups=groups)
     reference = fmpec.original_estimator_.alignment_reference_
     np.testing.assert_array_equal(fmpec.evaluation_inputs_, X[groups == reference])
+    assert fmpec.converged_
+    path = fmpec.predict(fmpec.evaluation_inputs_)
+    assert fmpec.environment_.score_samples(path).min() >= 1.0
