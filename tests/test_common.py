@@ -8,6 +8,7 @@ from sklearn.utils.estimator_checks import parametrize_with_checks
 
 import t2fmp_sklearn
 from t2fmp_sklearn import Type2FuzzyRegressor
+from t2fmp_sklearn.baselines import GMRRegressor
 from t2fmp_sklearn.primitives import TrajectoryModulator
 
 # Small, seeded instances per class: the checks fit on tiny data sets, so the
@@ -16,7 +17,11 @@ _INSTANCE_PARAMS = {
     "EnvironmentClassifier": {"n_clusters": 3, "random_state": 0},
     "GKClustering": {"n_clusters": 2, "random_state": 0},
     "GMRRegressor": {"n_components": 2, "init_params": "k-means++", "random_state": 0},
-    "KMPRegressor": {"n_components": 2, "init_params": "k-means++", "random_state": 0},
+    "KMPRegressor": {
+        "n_components": 2,
+        "reference": GMRRegressor(init_params="k-means++"),
+        "random_state": 0,
+    },
     "Type2FuzzyRegressor": {"n_clusters": 2, "random_state": 0},
     "TrajectoryModulator": {
         "estimator": Type2FuzzyRegressor(n_clusters=2, random_state=0)

@@ -30,12 +30,11 @@ from typing import NamedTuple
 
 import numpy as np
 from scipy.special import logsumexp
-from sklearn.base import BaseEstimator, RegressorMixin
 from sklearn.mixture import GaussianMixture
 from sklearn.utils import check_random_state
-from sklearn.utils.validation import check_is_fitted, validate_data
 
-from ..utils import Interval, StrOptions, _fit_context, check_groups, check_order
+from ..utils import Interval, StrOptions
+from ._base import BaselineRegressor
 
 # Lower bound of the log-densities: a finite stand-in for log(0), so that inputs
 # whose squared Mahalanobis distance overflows still get finite responsibilities.
@@ -140,20 +139,14 @@ def condition_gaussians(weights, means, covariances, n_features):
     )
 
 
-def gmr_responsibilities(X, conditional):
-    """Responsibilities ``h_k(s)`` of the components for each input.
+def gmr_components(X, conditional):
+    """Responsibilities ``h_k(s)`` and conditional means ``m_k(s)`` of the components.
 
-    Parameters
-    ----------
-    X : ndarray of shape (n_samples, n_features)
-        Inputs s.
-    conditional : ConditionalGaussians
-        Conditioned mixture.
-
-    Returns
-    -------
-    resp : ndarray of shape (n_samples, n_components)
-        Non-negative, each row sums to 1, also far from every component.
+    For inputs X of shape (n_samples, n_features) and a
+    :class:`ConditionalGaussians`, returns ``resp`` of shape (n_samples,
+    n_components), non-negative with rows summing to 1 also far from every
+    component, and ``component_means`` of shape (n_samples, n_components,
+    n_outputs).
     """
     diff = X[:, np.newaxis, :] - conditional.input_means
     white = np.einsum("kij,nkj->nki", conditional.input_whitening, diff)
@@ -163,27 +156,11 @@ def gmr_responsibilities(X, conditional):
         conditional.log_weights - conditional.input_log_norm - 0.5 * mahalanobis
     )
     log_density = np.maximum(log_density, _LOG_DENSITY_FLOOR)
-    return np.exp(log_density - logsumexp(log_density, axis=1, keepdims=True))
-
-
-def gmr_component_means(X, conditional):
-    """Conditional means ``m_k(s)`` of every component.
-
-    Parameters
-    ----------
-    X : ndarray of shape (n_samples, n_features)
-        Inputs s.
-    conditional : ConditionalGaussians
-        Conditioned mixture.
-
-    Returns
-    -------
-    component_means : ndarray of shape (n_samples, n_components, n_outputs)
-    """
-    diff = X[:, np.newaxis, :] - conditional.input_means
-    return conditional.output_means + np.einsum(
+    resp = np.exp(log_density - logsumexp(log_density, axis=1, keepdims=True))
+    component_means = conditional.output_means + np.einsum(
         "koi,nki->nko", conditional.regression, diff
     )
+    return resp, component_means
 
 
 def gmr_predict(X, conditional, *, return_cov=False, return_var=False):
@@ -210,8 +187,7 @@ def gmr_predict(X, conditional, *, return_cov=False, return_var=False):
     var : ndarray of shape (n_samples, n_outputs)
         Only if ``return_var`` and not ``return_cov``: the diagonal of ``cov``.
     """
-    resp = gmr_responsibilities(X, conditional)
-    component_means = gmr_component_means(X, conditional)
+    resp, component_means = gmr_components(X, conditional)
     mean = np.einsum("nk,nko->no", resp, component_means)
     if not (return_cov or return_var):
         return mean
@@ -249,8 +225,7 @@ def gmr_derivatives(X, conditional, order=2):
         n_features) and ``d2_mean`` (n_samples, n_outputs, n_features, n_features)
         up to ``order``.
     """
-    resp = gmr_responsibilities(X, conditional)
-    component_means = gmr_component_means(X, conditional)
+    resp, component_means = gmr_components(X, conditional)
     result = [np.einsum("nk,nko->no", resp, component_means)]
     if order == 0:
         return result
@@ -284,7 +259,7 @@ def gmr_derivatives(X, conditional, order=2):
     return result
 
 
-class GMRRegressor(RegressorMixin, BaseEstimator):
+class GMRRegressor(BaselineRegressor):
     """Gaussian mixture regression (GMR).
 
     Fits a :class:`~sklearn.mixture.GaussianMixture` to the joint data
@@ -400,42 +375,14 @@ class GMRRegressor(RegressorMixin, BaseEstimator):
         self.n_components = n_components
         self.covariance_type = covariance_type
         self.reg_covar = reg_covar
-        self.max_iter = max_iter
-        self.tol = tol
+        # The EM's stopping rule, then its initialisation.
+        self.max_iter, self.tol = max_iter, tol
         self.n_init = n_init
         self.init_params = init_params
         self.random_state = random_state
 
-    @_fit_context(prefer_skip_nested_validation=True)
-    def fit(self, X, y, groups=None):
-        """Fit the Gaussian mixture on the joint data ``[X, y]``.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Inputs (time, or any number of input dimensions).
-        y : array-like of shape (n_samples,) or (n_samples, n_outputs)
-            Outputs.
-        groups : array-like of shape (n_samples,), default=None
-            Demonstration labels; ignored (accepted so that every baseline is
-            fitted with the same call).
-
-        Returns
-        -------
-        self : GMRRegressor
-            The fitted estimator.
-        """
-        X, y = validate_data(
-            self,
-            X,
-            y,
-            multi_output=True,
-            y_numeric=True,
-            dtype=np.float64,
-            ensure_min_samples=2,
-        )
-        check_groups(groups, X.shape[0])
-        Y = y.reshape(y.shape[0], -1)
+    def _fit(self, X, Y, groups):
+        """Fit the Gaussian mixture on the joint data ``[X, Y]``."""
         self.gmm_ = GaussianMixture(
             n_components=self.n_components,
             covariance_type=self.covariance_type,
@@ -454,75 +401,23 @@ class GMRRegressor(RegressorMixin, BaseEstimator):
         )
         self.n_iter_ = self.gmm_.n_iter_
         self.converged_ = self.gmm_.converged_
-        self.n_outputs_ = Y.shape[1]
-        self._y_is_1d = y.ndim == 1
         return self
 
-    def predict(self, X, return_std=False):
-        """Predict the conditional mean of the outputs.
+    def _predict_mean(self, X):
+        """Conditional mean ``m(s)`` at validated inputs."""
+        return gmr_predict(X, self.conditional_)
 
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Query inputs.
-        return_std : bool, default=False
-            Also return the standard deviation of every output.
-
-        Returns
-        -------
-        y_mean : ndarray of shape (n_samples,) or (n_samples, n_outputs)
-            Conditional mean ``m(s)``; 1-D when ``y`` was 1-D in ``fit``.
-        y_std : ndarray of shape (n_samples,) or (n_samples, n_outputs)
-            Only if ``return_std``: square root of the diagonal of the
-            mixture's conditional covariance ``Σ(s)``.
-        """
-        check_is_fitted(self)
-        X = validate_data(self, X, reset=False, dtype=np.float64)
-        if not return_std:
-            return self._format(gmr_predict(X, self.conditional_))
+    def _predict_mean_std(self, X):
+        """Conditional mean and the square root of the diagonal of ``Σ(s)``."""
         mean, var = gmr_predict(X, self.conditional_, return_var=True)
-        return self._format(mean), self._format(np.sqrt(np.maximum(var, 0.0)))
+        return mean, np.sqrt(np.maximum(var, 0.0))
 
-    def predict_derivatives(self, X, order=2):
-        """Conditional mean and its derivatives in the inputs, analytically.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Query inputs.
-        order : {0, 1, 2}, default=2
-
-        Returns
-        -------
-        derivatives : list of ndarray
-            ``[Y, dY, d2Y]`` up to ``order``, of shapes (n_samples, n_outputs),
-            (n_samples, n_outputs, n_features) and (n_samples, n_outputs,
-            n_features, n_features); always 2-D in the outputs.
-        """
-        check_is_fitted(self)
-        X = validate_data(self, X, reset=False, dtype=np.float64)
-        return gmr_derivatives(X, self.conditional_, check_order(order))
+    def _derivatives(self, X, order):
+        """Analytic derivatives of ``m(s)`` (:func:`gmr_derivatives`)."""
+        return gmr_derivatives(X, self.conditional_, order)
 
     def _predict_mean_cov(self, X):
-        """Mean and full output covariance at validated inputs.
-
-        Parameters
-        ----------
-        X : ndarray of shape (n_samples, n_features)
-            Inputs, already validated.
-
-        Returns
-        -------
-        mean : ndarray of shape (n_samples, n_outputs)
-        cov : ndarray of shape (n_samples, n_outputs, n_outputs)
-        """
+        """Mean (n_samples, n_outputs) and full covariance (n_samples,
+        n_outputs, n_outputs) of the conditional mixture at validated inputs
+        (the reference database of :class:`KMPRegressor`)."""
         return gmr_predict(X, self.conditional_, return_cov=True)
-
-    def _format(self, values):
-        """Drop the output axis when ``y`` was 1-D in fit."""
-        return values[:, 0] if self._y_is_1d else values
-
-    def __sklearn_tags__(self):
-        tags = super().__sklearn_tags__()
-        tags.target_tags.multi_output = True
-        return tags

@@ -18,9 +18,9 @@ editing the database. Notation of [1] (section "Kernelized movement primitives")
 Both systems are solved through their Cholesky factors, never through an
 explicit inverse. Via-points are new database entries with a small covariance;
 a via-point whose input lies within ``via_replace_distance`` of a reference
-input replaces that entry ([1], "Trajectory modulation"). The factors are then
-updated in O(N²) per via-point: a removed entry by a triangular-pentagonal QR
-(LAPACK ``tpqrt``) of the trailing block, an appended entry by bordering.
+input replaces that entry ([1], "Trajectory modulation"). The edited system is
+solved through the factor of the fitted one (a bordered solve, O(N²) per
+via-point, :mod:`._kmp_solver`), never refactorised.
 Superposition fuses several databases with priorities ``γ_u(s)`` summing to 1:
 ``Σ(s) = (Σ_u (Σ_u / γ_u)^-1)^-1`` and ``μ(s) = Σ(s) Σ_u (Σ_u / γ_u)^-1 μ_u``
 ([1], "Trajectory superposition").
@@ -36,32 +36,69 @@ References
 from numbers import Integral, Real
 
 import numpy as np
-from scipy.linalg import cho_solve
 from scipy.spatial import cKDTree
 from scipy.spatial.distance import cdist
-from sklearn.base import BaseEstimator, RegressorMixin, clone
+from sklearn.base import clone
 from sklearn.metrics.pairwise import rbf_kernel
 from sklearn.utils import check_random_state
-from sklearn.utils.validation import check_array, check_is_fitted, validate_data
+from sklearn.utils.validation import check_array, check_is_fitted
 
-from ..utils import Interval, StrOptions, _fit_context, check_groups, check_order
+from ..utils import Interval, StrOptions
+from ._base import BaselineRegressor
 from ._gmr import GMRRegressor
 from ._kmp_math import (
     _FREE_OUTPUT_VARIANCE,
     _free_output_covariances,
-    _upper_cholesky,
+    data_scales,
     kmp_covariance,
     kmp_derivatives,
     kmp_system,
     reference_inputs,
-    update_database,
 )
+from ._kmp_solver import EditedSystem, upper_cholesky
 
 #: Fitted attributes that do not depend on the database.
-_FIT_METADATA = ("n_features_in_", "feature_names_in_", "n_outputs_", "n_iter_")
+_FIT_METADATA = (
+    "n_features_in_",
+    "feature_names_in_",
+    "n_outputs_",
+    "n_iter_",
+    "gamma_",
+    "mean_regularization_",
+    "covariance_regularization_",
+    "via_covariance_",
+    "via_replace_distance_",
+    "_y_is_1d",
+)
+
+#: The "scale" settings, relative to the squared input scale ``s_x²`` and the
+#: mean output variance ``s_y²`` of the training data (:func:`data_scales`).
+#: On the letters (2 s of time, positions of variance ~20 cm²) they give about
+#: γ = 60, λ = 0.01, λ_c = 50, ε = 1e-6 and 5.8e-4 s.
+_SCALED = {
+    "gamma": 20.0,  # ℓ = 20 / s_x²: a kernel width of 16 % of s_x
+    "mean_regularization": 0.2,  # λ = 0.2 / s_y²
+    "covariance_regularization": 1000.0,  # λ_c = 1000 / s_y²
+    "via_covariance": 5e-8,  # ε = 5e-8 s_y²
+    "via_replace_distance": 1e-3,  # 1e-3 s_x
+}
 
 
-class KMPRegressor(RegressorMixin, BaseEstimator):
+def _scaled_or_given(name, value, input_scale, output_scale):
+    """The value of a "scale"-able setting for data of the given squared scales."""
+    if value != "scale":
+        return float(value)
+    factor = _SCALED[name]
+    return {
+        "gamma": factor / input_scale,
+        "mean_regularization": factor / output_scale,
+        "covariance_regularization": factor / output_scale,
+        "via_covariance": factor * output_scale,
+        "via_replace_distance": factor * np.sqrt(input_scale),
+    }[name]
+
+
+class KMPRegressor(BaselineRegressor):
     """Kernelized movement primitives (KMP) on a GMR reference trajectory.
 
     ``fit`` builds the reference database of [1]_: a :class:`GMRRegressor`
@@ -75,47 +112,54 @@ class KMPRegressor(RegressorMixin, BaseEstimator):
     via-points and returns a new fitted estimator; :func:`kmp_superpose`
     fuses several of them with priorities.
 
+    The kernel and the regularisations are by default relative to the data
+    (``"scale"``), so that the result does not depend on the units; the
+    settings of the KMP authors' letter demonstrations are ``gamma=6.0,
+    mean_regularization=1.0, covariance_regularization=60.0,
+    via_covariance=1e-6, via_replace_distance=5e-4`` (for time in seconds and
+    positions in centimetres).
+
     Parameters
     ----------
     n_components : int, default=8
-        Number of components of the GMR reference model.
+        Number of components of the GMR reference model (the main knob of
+        the reference; it replaces the ``n_components`` of ``reference``).
+    reference : GMRRegressor or None, default=None
+        Configuration of the GMR reference model; its ``n_components`` and
+        ``random_state`` are replaced by this estimator's. None:
+        ``GMRRegressor()`` (full covariances, ``reg_covar=1e-6``, k-means
+        initialisation). Searched as ``reference__reg_covar``, ...
     n_reference : int or None, default=None
         Number N of reference inputs. None: every distinct training input (the
         time grid of demonstrations sampled at common times). An int with one
         input feature: N evenly spaced inputs over the training range; with
         several features: N distinct training inputs at evenly spaced ranks.
-        Fit time grows as (N·O)³ and memory as (N·O)² (three N·O × N·O
-        matrices of float64 during fit): with several input features and no
-        common grid, set it to bound N.
-    gamma : float, default=6.0
+        Fit time grows as (N·O)³ and memory as (N·O)² (two N·O × N·O
+        factors): with several input features and no common grid, set it to
+        bound N.
+    gamma : float or "scale", default="scale"
         Kernel parameter ``ℓ`` of ``k(s, s') = exp(−ℓ ‖s − s'‖²)``, in inverse
-        squared input units; the length scale of scikit-learn's ``RBF`` is
-        ``1 / sqrt(2ℓ)`` (0.29 s for the default and time in seconds). The
-        default is the value of the authors' letter demonstrations (2-s
-        strokes sampled at 0.01 s).
-    mean_regularization : float, default=1.0
-        ``λ`` of the KMP mean (authors' letter demonstrations: 1).
-    covariance_regularization : float, default=60.0
-        ``λ_c`` of the KMP covariance (authors' letter demonstrations: 60).
-    via_covariance : float, default=1e-6
+        squared input units (the length scale of scikit-learn's ``RBF`` is
+        ``1 / sqrt(2ℓ)``). "scale": ``ℓ = 20 / s_x²`` with
+        ``s_x² = Σ_i Var(X_i)`` the squared scale of the training inputs
+        (γ = 60 for 2-s strokes; the authors' letters use 6).
+    mean_regularization : float or "scale", default="scale"
+        ``λ`` of the KMP mean, in inverse squared output units. "scale":
+        ``λ = 0.2 / s_y²`` with ``s_y²`` the mean variance of the training
+        outputs (about 0.01 on the letters in cm; the authors use 1).
+    covariance_regularization : float or "scale", default="scale"
+        ``λ_c`` of the KMP covariance. "scale": ``λ_c = 1000 / s_y²`` (about
+        50 on the letters; the authors use 60).
+    via_covariance : float or "scale", default="scale"
         Default via-point covariance ``ε``, used as ``ε I_O`` by
-        :meth:`modulate` (authors' demonstrations: ``1e-6 I``).
-    via_replace_distance : float, default=5e-4
+        :meth:`modulate`. "scale": ``ε = 5e-8 s_y²`` (about 1e-6 on the
+        letters, the authors' value).
+    via_replace_distance : float or "scale", default="scale"
         A via-point replaces the nearest reference entry when their inputs are
         at most this (Euclidean) distance apart, and is inserted otherwise
-        (the update rule of [1]_; the authors' code uses 5e-4 s). 0 replaces
-        only an entry at exactly the same input.
-    reg_covar : float, default=1e-6
-        ``reg_covar`` of the GMR reference model.
-    max_iter : int, default=100
-        Maximum EM iterations of the GMR reference model.
-    tol : float, default=1e-3
-        EM convergence threshold of the GMR reference model.
-    n_init : int, default=1
-        EM runs of the GMR reference model.
-    init_params : {"kmeans", "k-means++", "random", "random_from_data"}, \
-            default="kmeans"
-        EM initialisation of the GMR reference model.
+        (the update rule of [1]_). "scale": ``1e-3 s_x`` (5.8e-4 s on 2-s
+        strokes; the authors' code uses 5e-4 s). 0 replaces only an entry at
+        exactly the same input.
     random_state : int, RandomState instance or None, default=None
         Seeds the GMR reference model.
 
@@ -132,20 +176,23 @@ class KMPRegressor(RegressorMixin, BaseEstimator):
         Database covariances ``Σ_n``.
     dual_coef_ : ndarray of shape (n_reference, n_outputs)
         ``(K + λΣ)^-1 μ``, one row per database entry.
-    mean_cholesky_ : ndarray of shape (n_reference * n_outputs, \
-            n_reference * n_outputs)
-        Upper Cholesky factor R of ``K + λΣ`` (``RᵀR``), point-major.
-    covariance_cholesky_ : ndarray of shape (n_reference * n_outputs, \
-            n_reference * n_outputs)
-        Upper Cholesky factor of ``K + λ_c Σ``.
+    mean_cholesky_ : ndarray of shape (n_fitted * n_outputs, \
+            n_fitted * n_outputs)
+        Upper Cholesky factor R of ``K + λΣ`` (``RᵀR``, point-major) of the
+        fitted database (of ``n_fitted`` entries). The estimators returned
+        by :meth:`modulate` share it and solve their edited system through it.
+    covariance_cholesky_ : ndarray of shape (n_fitted * n_outputs, \
+            n_fitted * n_outputs)
+        Upper Cholesky factor of ``K + λ_c Σ`` of the fitted database.
+    gamma_, mean_regularization_, covariance_regularization_ : float
+        The ``ℓ``, ``λ`` and ``λ_c`` in use (the "scale" ones computed).
+    via_covariance_, via_replace_distance_ : float
+        The ``ε`` and replacement distance in use.
     n_iter_ : int
         EM iterations of the GMR reference model.
-    n_outputs_ : int
-        Number of outputs O.
-    n_features_in_ : int
-        Number of input features seen during fit.
-    feature_names_in_ : ndarray of shape (`n_features_in_`,)
-        Names of features seen during fit, when ``X`` has string column names.
+    n_outputs_, n_features_in_, feature_names_in_
+        The numbers of outputs O and of input features, and the feature
+        names (string column names of ``X`` only), as for GMRRegressor.
 
     See Also
     --------
@@ -154,18 +201,16 @@ class KMPRegressor(RegressorMixin, BaseEstimator):
 
     Notes
     -----
-    Far from every reference input the kernel vanishes, so the mean tends to 0
-    and the standard deviation to ``sqrt(N/λ_c)``. The defaults of ``gamma``,
-    ``mean_regularization``, ``covariance_regularization``, ``via_covariance``
-    and ``via_replace_distance`` are those of the authors' public MATLAB
-    demonstrations of [1]_ on the 2Dletters data (robInfLib, ``demo_KMP01``
-    and ``demo_KMP02``), which learn positions and velocities with a
-    derivative kernel; this estimator learns the given outputs with the plain
-    kernel ``k I_O`` of the paper's general formulation. KMP is not invariant
-    to the output scale (``λΣ`` is in squared output units, the kernel is
-    unitless): the defaults suit outputs of about ten units, as the letters in
-    centimetres. ``fit`` accepts ``groups`` and ignores them; there is no
-    ``sample_weight``, as the GMR reference has none.
+    KMP is not invariant to units with fixed settings: the kernel is
+    unitless, ``λΣ`` is in squared output units and ``ℓ`` in inverse squared
+    input units. The "scale" settings make it so (scaling the inputs or the
+    outputs scales the result alike, up to the GMR's absolute ``reg_covar``).
+    They were chosen on the letters, where with them KMP reproduces as GMR
+    does (the KMP mean follows its reference closely for a short kernel and a
+    small ``λ``). Far from every reference input the kernel vanishes, so the
+    mean tends to 0 and the standard deviation to ``sqrt(N/λ_c)``. ``fit``
+    accepts ``groups`` and ignores them; there is no ``sample_weight``, as
+    the GMR reference has none.
 
     References
     ----------
@@ -192,18 +237,19 @@ class KMPRegressor(RegressorMixin, BaseEstimator):
 
     _parameter_constraints: dict = {
         "n_components": [Interval(Integral, 1, None, closed="left")],
+        "reference": [GMRRegressor, None],
         "n_reference": [Interval(Integral, 1, None, closed="left"), None],
-        "gamma": [Interval(Real, 0.0, None, closed="neither")],
-        "mean_regularization": [Interval(Real, 0.0, None, closed="neither")],
-        "covariance_regularization": [Interval(Real, 0.0, None, closed="neither")],
-        "via_covariance": [Interval(Real, 0.0, None, closed="neither")],
-        "via_replace_distance": [Interval(Real, 0.0, None, closed="left")],
-        "reg_covar": [Interval(Real, 0.0, None, closed="left")],
-        "max_iter": [Interval(Integral, 1, None, closed="left")],
-        "tol": [Interval(Real, 0.0, None, closed="left")],
-        "n_init": [Interval(Integral, 1, None, closed="left")],
-        "init_params": [
-            StrOptions({"kmeans", "k-means++", "random", "random_from_data"})
+        **dict.fromkeys(
+            ("gamma", "mean_regularization", "covariance_regularization"),
+            [Interval(Real, 0.0, None, closed="neither"), StrOptions({"scale"})],
+        ),
+        "via_covariance": [
+            Interval(Real, 0.0, None, closed="neither"),
+            StrOptions({"scale"}),
+        ],
+        "via_replace_distance": [
+            Interval(Real, 0.0, None, closed="left"),
+            StrOptions({"scale"}),
         ],
         "random_state": ["random_state"],
     }
@@ -212,106 +258,46 @@ class KMPRegressor(RegressorMixin, BaseEstimator):
         self,
         n_components=8,
         *,
+        reference=None,
         n_reference=None,
-        gamma=6.0,
-        mean_regularization=1.0,
-        covariance_regularization=60.0,
-        via_covariance=1e-6,
-        via_replace_distance=5e-4,
-        reg_covar=1e-6,
-        max_iter=100,
-        tol=1e-3,
-        n_init=1,
-        init_params="kmeans",
+        gamma="scale",
+        mean_regularization="scale",
+        covariance_regularization="scale",
+        via_covariance="scale",
+        via_replace_distance="scale",
         random_state=None,
     ):
         self.n_components = n_components
+        self.reference = reference
         self.n_reference = n_reference
         self.gamma = gamma
-        self.mean_regularization = mean_regularization
-        self.covariance_regularization = covariance_regularization
+        # The regularisations of the mean and covariance systems, then the
+        # via-point settings.
+        self.mean_regularization, self.covariance_regularization = (
+            mean_regularization,
+            covariance_regularization,
+        )
         self.via_covariance = via_covariance
         self.via_replace_distance = via_replace_distance
-        self.reg_covar = reg_covar
-        self.max_iter = max_iter
-        self.tol = tol
-        self.n_init = n_init
-        self.init_params = init_params
         self.random_state = random_state
 
-    @_fit_context(prefer_skip_nested_validation=True)
-    def fit(self, X, y, groups=None):
-        """Build the GMR reference database and factorise the KMP systems.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Inputs (time, or any number of input dimensions).
-        y : array-like of shape (n_samples,) or (n_samples, n_outputs)
-            Outputs.
-        groups : array-like of shape (n_samples,), default=None
-            Demonstration labels; ignored (accepted so that every baseline is
-            fitted with the same call).
-
-        Returns
-        -------
-        self : KMPRegressor
-            The fitted estimator.
-        """
-        X, y = validate_data(
-            self,
-            X,
-            y,
-            multi_output=True,
-            y_numeric=True,
-            dtype=np.float64,
-            ensure_min_samples=2,
-        )
-        check_groups(groups, X.shape[0])
-        Y = y.reshape(y.shape[0], -1)
-        self.reference_model_ = GMRRegressor(
+    def _fit(self, X, Y, groups):
+        """Build the GMR reference database and factorise the KMP systems."""
+        base = GMRRegressor() if self.reference is None else self.reference
+        self.reference_model_ = clone(base).set_params(
             n_components=self.n_components,
-            reg_covar=self.reg_covar,
-            max_iter=self.max_iter,
-            tol=self.tol,
-            n_init=self.n_init,
-            init_params=self.init_params,
             random_state=check_random_state(self.random_state),
-        ).fit(X, Y)
+        )
+        self.reference_model_.fit(X, Y)
+        scales = data_scales(X, Y)
+        for name in _SCALED:
+            value = _scaled_or_given(name, getattr(self, name), *scales)
+            setattr(self, f"{name}_", value)
         inputs = reference_inputs(X, self.n_reference)
         means, covariances = self.reference_model_._predict_mean_cov(inputs)
         self.n_iter_ = self.reference_model_.n_iter_
-        self.n_outputs_ = Y.shape[1]
-        self._y_is_1d = y.ndim == 1
         self._set_database(inputs, means, covariances)
         return self
-
-    def predict(self, X, return_std=False):
-        """Predict the KMP mean, and optionally its standard deviation.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Query inputs ``s*``.
-        return_std : bool, default=False
-            Also return the standard deviation of every output, the square root
-            of the diagonal of the KMP covariance; costs
-            O(n_samples · (N·O)²).
-
-        Returns
-        -------
-        y_mean : ndarray of shape (n_samples,) or (n_samples, n_outputs)
-            ``k* (K + λΣ)^-1 μ``; 1-D when ``y`` was 1-D in ``fit``.
-        y_std : ndarray of shape (n_samples,) or (n_samples, n_outputs)
-            Only if ``return_std``.
-        """
-        check_is_fitted(self)
-        X = validate_data(self, X, reset=False, dtype=np.float64)
-        if not return_std:
-            return self._format(self._predict_mean(X))
-        mean, cov = self._predict_mean_cov(X)
-        std = np.sqrt(np.maximum(np.diagonal(cov, axis1=1, axis2=2), 0.0))
-        return self._format(mean), self._format(std)
 
     def modulate(self, via_inputs, via_outputs, *, via_covariance=None):
         """Adapt the trajectory to via-points; return a new fitted estimator.
@@ -320,9 +306,10 @@ class KMPRegressor(RegressorMixin, BaseEstimator):
         and covariance ``Σ̄`` (small: the trajectory then passes through it).
         It replaces the reference entry whose input is nearest to ``s̄`` if
         they are at most ``via_replace_distance`` apart, and is inserted
-        otherwise ([1], "Trajectory modulation"). The Cholesky factors are
-        updated in O(N²) per via-point instead of being recomputed. This
-        estimator is not changed.
+        otherwise ([1], "Trajectory modulation"). The edited system is solved
+        through the Cholesky factor of the fitted one (O(N²) per via-point,
+        no refactorisation); the covariance system likewise, when a
+        covariance is predicted. This estimator is not changed.
 
         Parameters
         ----------
@@ -337,7 +324,7 @@ class KMPRegressor(RegressorMixin, BaseEstimator):
         via_covariance : float or array-like of shape (n_outputs, n_outputs) \
                 or (n_via, n_outputs, n_outputs), default=None
             Covariance ``Σ̄`` of the via-points: a float ``ε`` gives ``ε I_O``;
-            None uses ``self.via_covariance``. Matrices must be symmetric
+            None uses ``via_covariance_``. Matrices must be symmetric
             positive definite.
 
         Returns
@@ -359,110 +346,123 @@ class KMPRegressor(RegressorMixin, BaseEstimator):
             via_inputs, via_outputs, via_covariance
         )
         via_outputs, via_cov = self._fill_free_outputs(via_inputs, via_outputs, via_cov)
-        database, factors = update_database(
-            (
-                self.reference_inputs_,
-                self.reference_means_,
-                self.reference_covariances_,
-            ),
-            (self.mean_cholesky_, self.covariance_cholesky_),
-            self._replaced_entries(via_inputs),
-            (via_inputs, via_outputs, via_cov),
-            gamma=self.gamma,
-            regularizations=(self.mean_regularization, self.covariance_regularization),
+        replaced = self._replaced_entries(via_inputs)
+        # The database is [fitted entries kept; appended entries]: the replaced
+        # ones leave their part, the via-points are appended.
+        n_kept = self._fitted_kept.size
+        kept = np.setdiff1d(np.arange(self.reference_inputs_.shape[0]), replaced)
+        database = (
+            np.vstack([self.reference_inputs_[kept], via_inputs]),
+            np.vstack([self.reference_means_[kept], via_outputs]),
+            np.concatenate([self.reference_covariances_[kept], via_cov]),
         )
+        fitted_kept = self._fitted_kept[kept[kept < n_kept]]
         return self._with_database(
             database,
-            factors=factors,
+            fitted=(self.mean_cholesky_, self.covariance_cholesky_, fitted_kept),
             reference_model=self.reference_model_,
         )
 
-    def _with_database(self, database, *, factors=(None, None), reference_model=None):
+    def _with_database(self, database, *, fitted=None, reference_model=None):
         """A new fitted KMP with this one's parameters and fit metadata, on a database.
 
         The one constructor of derived estimators (modulation, superposition):
-        ``database`` is ``(inputs, means, covariances)``; ``factors`` the Cholesky
-        factors of its mean and covariance systems, computed when None.
+        ``database`` is ``(inputs, means, covariances)``; ``fitted`` the factors
+        of a fitted database and the indices of its entries that head
+        ``database`` (the rest is appended), factorised afresh when None.
         """
         derived = clone(self)
-        for name in (*_FIT_METADATA, "_y_is_1d"):
+        for name in _FIT_METADATA:
             if hasattr(self, name):
                 setattr(derived, name, getattr(self, name))
         derived.reference_model_ = reference_model
-        derived._set_database(
-            *database, mean_factor=factors[0], cov_factor=factors[1]
-        )
+        derived._set_database(*database, fitted=fitted)
         return derived
 
-    def _set_database(
-        self, inputs, means, covariances, *, mean_factor=None, cov_factor=None
-    ):
-        """Store a database with its factors (computed if not given)."""
-        if mean_factor is None:
-            mean_factor = _upper_cholesky(
-                kmp_system(inputs, covariances, self.gamma, self.mean_regularization)
-            )
-        if cov_factor is None:
-            cov_factor = _upper_cholesky(
-                kmp_system(
-                    inputs, covariances, self.gamma, self.covariance_regularization
-                )
-            )
+    def _set_database(self, inputs, means, covariances, *, fitted=None):
+        """Store a database, its factors and the KMP mean's dual coefficients."""
         self.reference_inputs_ = inputs
         self.reference_means_ = means
         self.reference_covariances_ = covariances
-        self.mean_cholesky_ = mean_factor
-        self.covariance_cholesky_ = cov_factor
-        self.dual_coef_ = cho_solve(
-            (mean_factor, False), means.reshape(-1), check_finite=False
-        ).reshape(means.shape)
+        if fitted is None:
+            self.mean_cholesky_ = upper_cholesky(
+                kmp_system(inputs, covariances, self.gamma_, self.mean_regularization_)
+            )
+            self.covariance_cholesky_ = upper_cholesky(
+                kmp_system(
+                    inputs, covariances, self.gamma_, self.covariance_regularization_
+                )
+            )
+            fitted = (None, None, np.arange(inputs.shape[0]))
+        else:
+            self.mean_cholesky_, self.covariance_cholesky_ = fitted[:2]
+        self._fitted_kept = fitted[2]
+        system = self._system(
+            self.mean_cholesky_, self.mean_regularization_, rhs=means.reshape(-1, 1)
+        )
+        self.dual_coef_ = system.solution.reshape(means.shape)
 
-    def predict_derivatives(self, X, order=2):
-        """KMP mean and its derivatives in the inputs, analytically.
+    def _system(self, upper, regularization, rhs=None):
+        """The system ``K + λΣ`` of the database, solved through a fitted factor.
 
         Parameters
         ----------
-        X : array-like of shape (n_samples, n_features)
-            Query inputs.
-        order : {0, 1, 2}, default=2
+        upper : ndarray
+            ``mean_cholesky_`` or ``covariance_cholesky_``.
+        regularization : float
+            Its ``λ``.
+        rhs : ndarray of shape (n_reference * n_outputs, q), default=None
+            Solved in the same pass (``system.solution``).
 
         Returns
         -------
-        derivatives : list of ndarray
-            ``[Y, dY, d2Y]`` up to ``order``, of shapes (n_samples, n_outputs),
-            (n_samples, n_outputs, n_features) and (n_samples, n_outputs,
-            n_features, n_features); always 2-D in the outputs.
+        system : EditedSystem
         """
-        check_is_fitted(self)
-        X = validate_data(self, X, reset=False, dtype=np.float64)
-        return kmp_derivatives(
-            X, self.reference_inputs_, self.dual_coef_, self.gamma, check_order(order)
+        n_outputs = self.n_outputs_
+        n_kept = self._fitted_kept.size
+        if n_kept == self.reference_inputs_.shape[0]:
+            return EditedSystem.whole(upper, rhs)
+        rows = (self._fitted_kept[:, None] * n_outputs + np.arange(n_outputs)).ravel()
+        inputs = self.reference_inputs_
+        appended = slice(n_kept, None)
+        cross = np.kron(
+            rbf_kernel(inputs[:n_kept], inputs[appended], self.gamma_),
+            np.eye(n_outputs),
         )
+        corner = kmp_system(
+            inputs[appended],
+            self.reference_covariances_[appended],
+            self.gamma_,
+            regularization,
+        )
+        return EditedSystem(upper, rows, cross, corner, rhs)
 
     def _predict_mean(self, X):
         """KMP mean at validated inputs, shape (n_samples, n_outputs)."""
-        return rbf_kernel(X, self.reference_inputs_, self.gamma) @ self.dual_coef_
+        return rbf_kernel(X, self.reference_inputs_, self.gamma_) @ self.dual_coef_
+
+    def _predict_mean_std(self, X):
+        """KMP mean and the square root of the diagonal of its covariance."""
+        mean, cov = self._predict_mean_cov(X)
+        return mean, np.sqrt(np.maximum(np.diagonal(cov, axis1=1, axis2=2), 0.0))
+
+    def _derivatives(self, X, order):
+        """Analytic derivatives of the KMP mean (:func:`kmp_derivatives`)."""
+        return kmp_derivatives(
+            X, self.reference_inputs_, self.dual_coef_, self.gamma_, order
+        )
 
     def _predict_mean_cov(self, X):
-        """KMP mean and covariance at validated inputs.
-
-        Parameters
-        ----------
-        X : ndarray of shape (n_samples, n_features)
-            Inputs, already validated.
-
-        Returns
-        -------
-        mean : ndarray of shape (n_samples, n_outputs)
-        cov : ndarray of shape (n_samples, n_outputs, n_outputs)
-        """
-        kernel_rows = rbf_kernel(X, self.reference_inputs_, self.gamma)
+        """KMP mean (n_samples, n_outputs) and covariance (n_samples,
+        n_outputs, n_outputs) at validated inputs (fused by
+        :func:`kmp_superpose`)."""
+        kernel_rows = rbf_kernel(X, self.reference_inputs_, self.gamma_)
         n_reference = self.reference_inputs_.shape[0]
         cov = kmp_covariance(
             kernel_rows,
-            self.covariance_cholesky_,
+            self._system(self.covariance_cholesky_, self.covariance_regularization_),
             self.n_outputs_,
-            n_reference / self.covariance_regularization,
+            n_reference / self.covariance_regularization_,
         )
         return kernel_rows @ self.dual_coef_, cov
 
@@ -516,7 +516,7 @@ class KMPRegressor(RegressorMixin, BaseEstimator):
         """Via-point covariances as an array of shape (n_via, n_outputs, n_outputs)."""
         n_outputs = self.n_outputs_
         if via_covariance is None:
-            via_covariance = self.via_covariance
+            via_covariance = self.via_covariance_
         cov = np.asarray(via_covariance, dtype=np.float64)
         if cov.ndim == 0:
             if not (np.isfinite(cov) and cov > 0):
@@ -545,16 +545,10 @@ class KMPRegressor(RegressorMixin, BaseEstimator):
     def _replaced_entries(self, via_inputs):
         """Database indices replaced by via-points (the update rule of [1]).
 
-        Parameters
-        ----------
-        via_inputs : ndarray of shape (n_via, n_features)
-
-        Returns
-        -------
-        replaced : ndarray of shape (n_replaced,)
-            Index of the entry each replacing via-point takes over.
+        ``via_inputs`` is (n_via, n_features); the result (n_replaced,) holds
+        the index of the entry each replacing via-point takes over.
         """
-        threshold = self.via_replace_distance
+        threshold = self.via_replace_distance_
         if via_inputs.shape[0] > 1:
             gaps = cdist(via_inputs, via_inputs)
             np.fill_diagonal(gaps, np.inf)
@@ -574,12 +568,3 @@ class KMPRegressor(RegressorMixin, BaseEstimator):
                 f"{threshold} from each other's nearest reference input."
             )
         return replaced
-
-    def _format(self, values):
-        """Drop the output axis when ``y`` was 1-D in fit."""
-        return values[:, 0] if self._y_is_1d else values
-
-    def __sklearn_tags__(self):
-        tags = super().__sklearn_tags__()
-        tags.target_tags.multi_output = True
-        return tags

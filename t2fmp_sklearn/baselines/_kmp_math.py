@@ -13,9 +13,8 @@ Notation of [1] (section "Kernelized movement primitives"):
 - KMP covariance ``D[ξ(s*)] = (N / λ_c) (k(s*, s*) I_O − k* (K + λ_c Σ)^-1 k*ᵀ)``.
 
 Both systems are solved through their Cholesky factors, never through an explicit
-inverse. Editing the database for via-points updates the factors in O(N²) per
-via-point: a removed entry by a triangular-pentagonal QR (LAPACK ``tpqrt``) of the
-trailing block, an appended entry by bordering.
+inverse; an edited database (via-points) through the factor of the fitted one
+(:mod:`._kmp_solver`).
 
 References
 ----------
@@ -26,8 +25,6 @@ References
 
 
 import numpy as np
-from scipy.linalg import LinAlgError, cholesky, solve_triangular
-from scipy.linalg.lapack import dtpqrt
 from sklearn.metrics.pairwise import rbf_kernel
 from sklearn.utils import gen_batches
 
@@ -37,11 +34,12 @@ _FREE_OUTPUT_VARIANCE = 1e8
 # Largest number of float64 entries of the right-hand sides solved at once when
 # predicting covariances (32 MiB), to bound memory for many queries.
 _COVARIANCE_BATCH_ENTRIES = 2**22
-# Block size of LAPACK's blocked triangular-pentagonal QR.
-_TPQRT_BLOCK = 32
 # Eigenvalue floor, relative to the largest eigenvalue, when inverting the
 # (possibly only semi-definite) predicted covariances of a superposition.
 _EIGENVALUE_RTOL = 1e-12
+# Smallest data scale, relative to the mean square of the data (and to 1): the
+# scale of constant data.
+_SCALE_FLOOR = 1e-12
 
 
 def kmp_derivatives(X, inputs, dual_coef, gamma, order=2):
@@ -112,132 +110,15 @@ def kmp_system(inputs, covariances, gamma, regularization):
     return system
 
 
-def _upper_cholesky(matrix):
-    """Upper Cholesky factor R of a symmetric positive definite matrix (A = RᵀR).
-
-    Parameters
-    ----------
-    matrix : ndarray of shape (n, n)
-
-    Returns
-    -------
-    upper : ndarray of shape (n, n)
-        Upper triangular, zeros below the diagonal, Fortran-ordered (the
-        order LAPACK works in, so that later solves and updates copy nothing).
-    """
-    try:
-        return cholesky(matrix, lower=False, check_finite=False)
-    except LinAlgError as exc:
-        raise ValueError(
-            "The KMP system K + λΣ is not numerically positive definite; "
-            "increase the via-point covariance or the regularisation."
-        ) from exc
-
-
-def _submatrix(matrix, rows, cols):
-    """``matrix[rows][:, cols]`` as a Fortran-ordered copy.
-
-    Parameters
-    ----------
-    matrix : ndarray of shape (n, n)
-        Fortran-ordered.
-    rows, cols : ndarray of int
-        Kept row and column indices.
-
-    Returns
-    -------
-    sub : ndarray of shape (len(rows), len(cols))
-    """
-    # Gathering from the C-ordered transpose reads whole columns at a time.
-    return matrix.T[np.ix_(cols, rows)].T
-
-
-def cholesky_append(upper, cross, corner):
-    """Bordered Cholesky update: append rows and columns to a factorised matrix.
-
-    Parameters
-    ----------
-    upper : ndarray of shape (n, n)
-        Upper factor R of A.
-    cross : ndarray of shape (n, k)
-        Block B of the new matrix ``[[A, B], [Bᵀ, C]]``.
-    corner : ndarray of shape (k, k)
-        Block C.
-
-    Returns
-    -------
-    upper : ndarray of shape (n + k, n + k)
-        Upper factor ``[[R, W], [0, R_c]]`` with ``W = R^-ᵀ B`` and
-        ``R_cᵀ R_c = C − WᵀW``; O(n² k) work, Fortran-ordered.
-    """
-    n, k = cross.shape
-    border = solve_triangular(upper, cross, trans="T", check_finite=False)
-    updated = np.zeros((n + k, n + k), order="F")
-    updated[:n, :n] = upper
-    updated[:n, n:] = border
-    updated[n:, n:] = _upper_cholesky(corner - border.T @ border)
-    return updated
-
-
-def cholesky_delete(upper, removed):
-    """Cholesky downdate: remove some rows and the same columns of A.
-
-    With ``f`` the first removed index, the rows of R above ``f`` are kept (on
-    the kept columns). Below, the kept rows and columns of R form a triangle T
-    and the removed rows a dense block D (on the kept columns); the new
-    trailing factor is the triangular factor of ``[T; D]``, i.e. of
-    ``TᵀT + DᵀD``, a triangular-pentagonal QR (LAPACK ``tpqrt``) in
-    O(n² len(removed)) work.
-
-    Parameters
-    ----------
-    upper : ndarray of shape (n, n)
-        Upper factor R of A, Fortran-ordered.
-    removed : array-like of int
-        Indices of the removed rows and columns (at least one).
-
-    Returns
-    -------
-    upper : ndarray of shape (n - len(removed), n - len(removed))
-        Upper factor of the reduced matrix, with a positive diagonal,
-        Fortran-ordered.
-    """
-    n = upper.shape[0]
-    removed = np.unique(removed)
-    kept = np.setdiff1d(np.arange(n), removed)
-    first = removed[0]
-    trailing = kept[first:]
-    reduced = np.zeros((kept.size, kept.size), order="F")
-    reduced[:first] = _submatrix(upper, kept[:first], kept)
-    if trailing.size:
-        # tpqrt overwrites both arguments: they are fresh copies.
-        triangle, _, _, info = dtpqrt(
-            0,
-            min(_TPQRT_BLOCK, trailing.size),
-            _submatrix(upper, trailing, trailing),
-            _submatrix(upper, removed, trailing),
-            overwrite_a=True,
-            overwrite_b=True,
-        )
-        if info != 0:
-            raise ValueError(f"LAPACK dtpqrt failed with info={info}.")
-        # A QR factor is unique up to row signs; Cholesky's has a positive
-        # diagonal. tpqrt leaves the (zero) entries below the diagonal alone.
-        triangle *= np.where(np.diagonal(triangle) < 0.0, -1.0, 1.0)[:, None]
-        reduced[first:, first:] = triangle
-    return reduced
-
-
-def kmp_covariance(kernel_rows, covariance_factor, n_outputs, scale):
+def kmp_covariance(kernel_rows, system, n_outputs, scale):
     """KMP covariance ``scale · (I_O − k* (K + λ_c Σ)^-1 k*ᵀ)`` of every query.
 
     Parameters
     ----------
     kernel_rows : ndarray of shape (n_queries, n_reference)
         ``k(s*, s_n)`` for every query and database input.
-    covariance_factor : ndarray of shape (n_reference * n_outputs, \
-            n_reference * n_outputs)
-        Upper Cholesky factor of ``K + λ_c Σ``.
+    system : EditedSystem
+        The system ``K + λ_c Σ`` of the database (:mod:`._kmp_solver`).
     n_outputs : int
         Number of outputs O.
     scale : float
@@ -255,9 +136,11 @@ def kmp_covariance(kernel_rows, covariance_factor, n_outputs, scale):
         # k*ᵀ of the batch side by side: entry [(n, o), (q, p)] = k(s_q, s_n) δ_op.
         rhs = np.einsum("qn,op->noqp", kernel_rows[batch], eye)
         rhs = rhs.reshape(n_reference * n_outputs, -1)
-        white = solve_triangular(covariance_factor, rhs, trans="T", check_finite=False)
-        white = white.reshape(n_reference * n_outputs, -1, n_outputs)
-        cov[batch] = scale * (eye - np.einsum("aqo,aqp->qop", white, white))
+        quadratic = np.zeros((rhs.shape[1] // n_outputs, n_outputs, n_outputs))
+        for sign, white in system.whitened(rhs):
+            white = white.reshape(white.shape[0], -1, n_outputs)
+            quadratic += sign * np.einsum("aqo,aqp->qop", white, white)
+        cov[batch] = scale * (eye - quadratic)
     return cov
 
 
@@ -286,58 +169,6 @@ def reference_inputs(X, n_reference):
         return np.linspace(distinct[0, 0], distinct[-1, 0], n_reference)[:, None]
     ranks = np.linspace(0, distinct.shape[0] - 1, n_reference)
     return distinct[np.unique(np.round(ranks).astype(np.intp))]
-
-
-def update_database(database, factors, replaced, via, *, gamma, regularizations):
-    """Replace and append database entries, updating the Cholesky factors.
-
-    Parameters
-    ----------
-    database : tuple of ndarray
-        ``(inputs, means, covariances)`` of shapes (N, I), (N, O), (N, O, O).
-    factors : tuple of ndarray
-        Upper Cholesky factors of ``K + λΣ`` for each regularisation, of shape
-        (N·O, N·O).
-    replaced : ndarray of shape (n_replaced,)
-        Indices of the entries to remove.
-    via : tuple of ndarray
-        ``(inputs, means, covariances)`` of the entries to append, of shapes
-        (n_via, I), (n_via, O), (n_via, O, O).
-    gamma : float
-        Kernel parameter ``ℓ``.
-    regularizations : tuple of float
-        The ``λ`` of each factor.
-
-    Returns
-    -------
-    database : tuple of ndarray
-        The kept entries followed by the appended ones.
-    factors : list of ndarray
-        Their factors, by one downdate and one bordered update (O(N²) per
-        entry).
-    """
-    inputs, means, covariances = database
-    via_inputs, via_means, via_covariances = via
-    n_outputs = means.shape[1]
-    factors = list(factors)
-    if replaced.size:
-        # Rows and columns of the replaced entries, point-major.
-        removed = (replaced[:, None] * n_outputs + np.arange(n_outputs)).ravel()
-        factors = [cholesky_delete(factor, removed) for factor in factors]
-    kept = np.setdiff1d(np.arange(inputs.shape[0]), replaced)
-    cross = np.kron(rbf_kernel(inputs[kept], via_inputs, gamma), np.eye(n_outputs))
-    factors = [
-        cholesky_append(
-            factor, cross, kmp_system(via_inputs, via_covariances, gamma, reg)
-        )
-        for factor, reg in zip(factors, regularizations, strict=True)
-    ]
-    database = (
-        np.vstack([inputs[kept], via_inputs]),
-        np.vstack([means[kept], via_means]),
-        np.concatenate([covariances[kept], via_covariances]),
-    )
-    return database, factors
 
 
 def _free_output_covariances(covariances, free, variance):
@@ -379,3 +210,22 @@ def _stable_precisions(covariances):
     floor = _EIGENVALUE_RTOL * np.max(np.abs(values), axis=-1, keepdims=True)
     values = np.maximum(values, np.maximum(floor, np.finfo(np.float64).tiny))
     return np.einsum("...ij,...j,...kj->...ik", vectors, 1.0 / values, vectors)
+
+
+def data_scales(X, Y):
+    """Squared scales ``(s_x², s_y²)`` of the inputs and the outputs.
+
+    ``s_x² = Σ_i Var(X_i)`` is the squared length of the input cloud (``T²/12``
+    for time evenly sampled over [0, T]); ``s_y² = mean_o Var(Y_o)`` the mean
+    output variance. Each is floored at 1e-12 times the mean square of its
+    data (and at 1e-12), so that constant data give finite "scale" settings.
+    X is (n_samples, n_features) and Y (n_samples, n_outputs).
+    """
+    scales = []
+    for values, variance in (
+        (X, np.sum(np.var(X, axis=0))),
+        (Y, np.mean(np.var(Y, axis=0))),
+    ):
+        floor = _SCALE_FLOOR * max(1.0, float(np.mean(values**2)))
+        scales.append(max(float(variance), floor))
+    return tuple(scales)

@@ -93,9 +93,7 @@ def kmp_superpose(estimators, priorities, X):
 
     References
     ----------
-    .. [1] Y. Huang, L. Rozo, J. Silvério, D. G. Caldwell, "Kernelized movement
-       primitives", The International Journal of Robotics Research 38(7),
-       833-852, 2019.
+    .. [1] Huang et al. 2019, the KMP paper cited by :class:`KMPRegressor`.
 
     Examples
     --------

@@ -11,11 +11,8 @@ from sklearn.exceptions import NotFittedError
 from sklearn.model_selection import GridSearchCV, GroupKFold
 
 from t2fmp_sklearn.baselines import GMRRegressor, KMPRegressor, kmp_superpose
-from t2fmp_sklearn.baselines._kmp_math import (
-    cholesky_append,
-    cholesky_delete,
-    reference_inputs,
-)
+from t2fmp_sklearn.baselines._kmp_math import data_scales, reference_inputs
+from t2fmp_sklearn.baselines._kmp_solver import EditedSystem
 from t2fmp_sklearn.datasets import make_letter_demos
 from t2fmp_sklearn.metrics import get_scorer
 
@@ -43,7 +40,7 @@ def _naive_kmp(kmp, query):
     n_ref = inputs.shape[0]
 
     def kern(a, b):
-        return np.exp(-kmp.gamma * np.sum((a - b) ** 2))
+        return np.exp(-kmp.gamma_ * np.sum((a - b) ** 2))
 
     K = np.zeros((n_ref * n_out, n_ref * n_out))
     sigma = np.zeros_like(K)
@@ -58,12 +55,13 @@ def _naive_kmp(kmp, query):
     for s in query:
         k_star = np.hstack([kern(s, inputs[n]) * np.eye(n_out) for n in range(n_ref)])
         out_means.append(
-            k_star @ np.linalg.solve(K + kmp.mean_regularization * sigma, mu)
+            k_star @ np.linalg.solve(K + kmp.mean_regularization_ * sigma, mu)
         )
         inner = k_star @ np.linalg.solve(
-            K + kmp.covariance_regularization * sigma, k_star.T
+            K + kmp.covariance_regularization_ * sigma, k_star.T
         )
-        out_covs.append(n_ref / kmp.covariance_regularization * (np.eye(n_out) - inner))
+        scale = n_ref / kmp.covariance_regularization_
+        out_covs.append(scale * (np.eye(n_out) - inner))
     return np.array(out_means), np.array(out_covs)
 
 
@@ -129,36 +127,36 @@ def test_std_shapes_and_far_field(letter):
     mean, std = kmp.predict([[50.0]], return_std=True)
     n_ref = kmp.reference_inputs_.shape[0]
     assert_allclose(mean, 0.0, atol=1e-12)
-    assert_allclose(std, np.sqrt(n_ref / kmp.covariance_regularization))
+    assert_allclose(std, np.sqrt(n_ref / kmp.covariance_regularization_))
 
 
-@pytest.mark.parametrize("removed", [[0, 1], [3, 4], [10, 11], [11], [0, 5, 6, 11]])
-def test_cholesky_delete_and_append_equal_refactorisation(removed):
-    rng = np.random.RandomState(len(removed) + removed[0])
+@pytest.mark.parametrize("removed", [[], [0, 1], [3, 4], [10, 11], [11], [0, 5, 6, 11]])
+@pytest.mark.parametrize("n_appended", [0, 3])
+def test_edited_system_equals_the_factorised_edited_matrix(removed, n_appended):
+    rng = np.random.RandomState(len(removed) + n_appended)
     B = rng.standard_normal((12, 12))
     A = B @ B.T + 0.5 * np.eye(12)
     upper = cholesky(A)
     original = upper.copy()
     keep = np.setdiff1d(np.arange(12), removed)
-    reduced = cholesky_delete(upper, removed)
-    assert_allclose(reduced, cholesky(A[np.ix_(keep, keep)]), atol=1e-12)
-    extra = rng.standard_normal((12, 3))
-    big = np.block([[A, extra], [extra.T, extra.T @ extra + np.eye(3)]])
-    assert_allclose(
-        cholesky_append(upper, extra, big[12:, 12:]), cholesky(big), atol=1e-12
-    )
+    cross = rng.standard_normal((keep.size, n_appended))
+    corner = cross.T @ cross + np.eye(n_appended)
+    edited = np.block([[A[np.ix_(keep, keep)], cross], [cross.T, corner]])
+    rhs = rng.standard_normal((edited.shape[0], 4))
+    system = EditedSystem(upper, keep, cross, corner, rhs)
+    expected = np.linalg.solve(edited, rhs)
+    assert_allclose(system.solution, expected, atol=1e-10)
+    assert_allclose(system.solve(rhs), expected, atol=1e-10)
+    quadratic = sum(sign * white.T @ white for sign, white in system.whitened(rhs))
+    assert_allclose(quadratic, rhs.T @ expected, atol=1e-9)
     assert_allclose(upper, original, rtol=0, atol=0)
 
 
 def _refactorised(model):
     """A copy of ``model`` whose factors come from a full factorisation."""
-    fresh = clone(model)
-    for name in ("n_features_in_", "n_outputs_", "_y_is_1d", "reference_model_"):
-        setattr(fresh, name, getattr(model, name))
-    fresh._set_database(
-        model.reference_inputs_, model.reference_means_, model.reference_covariances_
+    return model._with_database(
+        (model.reference_inputs_, model.reference_means_, model.reference_covariances_)
     )
-    return fresh
 
 
 def test_modulation_update_equals_full_refit(letter, kmp):
@@ -167,12 +165,14 @@ def test_modulation_update_equals_full_refit(letter, kmp):
     via_t = np.array([[0.5], [1.01], [1.5]])
     via_y = np.array([[0.0, 0.0], [5.0, -2.0], [-3.0, 2.0]])
     once = kmp.modulate(via_t, via_y)
-    twice = once.modulate([[0.1], [1.9]], [[1.0, 1.0], [2.0, 2.0]])
+    # Again, replacing a fitted entry (0.1) and an appended one (1.01).
+    twice = once.modulate([[0.1], [1.0105]], [[1.0, 1.0], [2.0, 2.0]])
+    assert twice.reference_inputs_.shape == once.reference_inputs_.shape
     for model in (once, twice):
         full = _refactorised(model)
-        for name in ("mean_cholesky_", "covariance_cholesky_"):
-            update, refit = getattr(model, name), getattr(full, name)
-            assert np.max(np.abs(update - refit)) <= 1e-8 * np.max(np.abs(refit))
+        # The edited system is solved through the fitted factor, not a new one.
+        assert model.mean_cholesky_ is kmp.mean_cholesky_
+        assert_allclose(model.dual_coef_, full.dual_coef_, atol=1e-8 * _extent(y))
         mean, std = model.predict(X[:100], return_std=True)
         full_mean, full_std = full.predict(X[:100], return_std=True)
         assert_allclose(mean, full_mean, atol=1e-8 * _extent(y))
@@ -187,6 +187,7 @@ def test_update_rule_replaces_near_entries_and_inserts_others(kmp):
     between = kmp.modulate([[0.51]], [[0.0, 0.0]])
     assert between.reference_inputs_.shape[0] == n_ref + 1
     # A wider threshold makes the same via-point replace its neighbour.
+    assert kmp.via_replace_distance_ < 0.01  # "scale": under the grid step
     wide = clone(kmp).set_params(via_replace_distance=0.011)
     wide.fit(*make_letter_demos("G", n_demos=4, n_points=100, random_state=0)[:2])
     assert wide.modulate([[0.51]], [[0.0, 0.0]]).reference_inputs_.shape[0] == n_ref
@@ -380,3 +381,47 @@ def test_grid_search_over_demonstrations():
     assert search.best_params_["mean_regularization"] in (0.1, 1.0)
     assert np.all(np.isfinite(search.cv_results_["mean_test_score"]))
     assert search.best_score_ < 0
+
+
+def test_scale_settings_make_kmp_unit_free(letter):
+    X, y, groups = letter
+    query = X[:100]
+    base = KMPRegressor(n_components=6, random_state=0).fit(X, y)
+    scaled = KMPRegressor(n_components=6, random_state=0).fit(5.0 * X, 100.0 * y)
+    assert_allclose(scaled.gamma_, base.gamma_ / 25.0)
+    assert_allclose(scaled.mean_regularization_, base.mean_regularization_ / 1e4)
+    assert_allclose(scaled.via_covariance_, base.via_covariance_ * 1e4)
+    # The same units for inputs and outputs leave the GMR reference as it is
+    # (without its absolute reg_covar): the KMP scales with them.
+    exact = GMRRegressor(reg_covar=0.0)
+    base = KMPRegressor(n_components=6, reference=exact, random_state=0).fit(X, y)
+    both = KMPRegressor(n_components=6, reference=exact, random_state=0)
+    both.fit(100.0 * X, 100.0 * y)
+    assert_allclose(
+        both.predict(100.0 * query) / 100.0, base.predict(query), atol=1e-9 * _extent(y)
+    )
+    # Fixed settings are used as given (the KMP authors' letter settings).
+    authors = KMPRegressor(
+        n_components=6, gamma=6.0, mean_regularization=1.0, random_state=0
+    ).fit(X, y)
+    assert authors.gamma_ == 6.0 and authors.mean_regularization_ == 1.0
+
+
+def test_scales_of_time_grids_and_constant_data():
+    t = np.linspace(0.0, 2.0, 201)[:, None]
+    input_scale, output_scale = data_scales(t, np.hstack([t, 3 * t]))
+    assert_allclose(input_scale, np.var(t))
+    assert_allclose(output_scale, 5 * np.var(t))
+    flat_in, flat_out = data_scales(np.full((5, 1), 2.0), np.zeros((5, 2)))
+    assert 0 < flat_in < 1e-10 and 0 < flat_out < 1e-10
+
+
+def test_reference_configuration_is_a_sub_estimator(letter):
+    X, y, _ = letter
+    kmp = KMPRegressor(
+        n_components=3, reference=GMRRegressor(7, reg_covar=1e-3), random_state=0
+    ).fit(X, y)
+    assert kmp.reference_model_.n_components == 3
+    assert kmp.reference_model_.reg_covar == 1e-3
+    assert kmp.reference.n_components == 7  # the parameter itself is unchanged
+    assert "reference__reg_covar" in kmp.get_params()

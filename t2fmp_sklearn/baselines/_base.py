@@ -1,0 +1,123 @@
+"""What every baseline regressor shares: fit validation, prediction plumbing, tags.
+
+The baselines (GMR, KMP, ProMP, DMP) are fitted alike, ``fit(X, y, groups)`` on
+stacked demonstrations, and predict alike: a mean, with ``return_std`` a
+per-output standard deviation, and with :meth:`predict_derivatives` the
+analytic input derivatives. One base class holds this plumbing so that each
+estimator states only its own mathematics.
+"""
+
+import numpy as np
+from sklearn.base import BaseEstimator, RegressorMixin
+from sklearn.utils.validation import check_is_fitted, validate_data
+
+from ..utils import _fit_context, check_groups, check_order
+
+
+class BaselineRegressor(RegressorMixin, BaseEstimator):
+    """Base of the baseline regressors: validation and output formatting.
+
+    Subclasses implement ``_fit(X, Y, groups)`` (validated data, Y 2-D) and
+    ``_predict_mean(X)``, ``_predict_mean_std(X)`` and, for
+    :meth:`predict_derivatives`, ``_derivatives(X, order)``, all on validated
+    inputs and 2-D in the outputs.
+    """
+
+    @_fit_context(prefer_skip_nested_validation=True)
+    def fit(self, X, y, groups=None):
+        """Fit on stacked demonstrations.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Inputs (time, or any number of input dimensions where the method
+            allows them).
+        y : array-like of shape (n_samples,) or (n_samples, n_outputs)
+            Outputs.
+        groups : array-like of shape (n_samples,), default=None
+            Demonstration labels, for the methods that learn from
+            demonstrations one by one (ProMP, DMP); the others accept and
+            ignore them, so that every baseline is fitted with the same call.
+
+        Returns
+        -------
+        self : estimator
+            The fitted estimator.
+        """
+        X, Y, groups = self._validate_fit_data(X, y, groups)
+        return self._fit(X, Y, groups)
+
+    def _validate_fit_data(self, X, y, groups):
+        """Validated X, Y (2-D) and groups; sets ``n_outputs_``."""
+        X, y = validate_data(
+            self,
+            X,
+            y,
+            multi_output=True,
+            y_numeric=True,
+            dtype=np.float64,
+            ensure_min_samples=2,
+        )
+        groups = check_groups(groups, X.shape[0])
+        Y = y.reshape(y.shape[0], -1)
+        self.n_outputs_ = Y.shape[1]
+        self._y_is_1d = y.ndim == 1
+        return X, Y, groups
+
+    def _validate_query(self, X):
+        """Check fitted and validate query inputs against the fitted features."""
+        check_is_fitted(self)
+        return validate_data(self, X, reset=False, dtype=np.float64)
+
+    def predict(self, X, return_std=False):
+        """Mean of the method's output distribution, with its spread on demand.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Where to predict.
+        return_std : bool, default=False
+            Whether to return the per-output standard deviation as well.
+
+        Returns
+        -------
+        y_mean : ndarray of shape (n_samples,) or (n_samples, n_outputs)
+            The mean; without output axis when ``y`` was 1-D in ``fit``.
+        y_std : ndarray of shape (n_samples,) or (n_samples, n_outputs)
+            Its standard deviation, when ``return_std`` is True.
+        """
+        X = self._validate_query(X)
+        if not return_std:
+            return self._format(self._predict_mean(X))
+        mean, std = self._predict_mean_std(X)
+        return self._format(mean), self._format(std)
+
+    def predict_derivatives(self, X, order=2):
+        """The predicted mean and its first and second input derivatives.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+            Where to differentiate.
+        order : {0, 1, 2}, default=2
+            How many derivatives besides the mean.
+
+        Returns
+        -------
+        derivatives : list of ndarray
+            The mean (n_samples, n_outputs), its gradient (n_samples,
+            n_outputs, n_features) and Hessian (n_samples, n_outputs,
+            n_features, n_features), as far as ``order``; the output axis is
+            kept also for a 1-D ``y``.
+        """
+        X = self._validate_query(X)
+        return self._derivatives(X, check_order(order))
+
+    def _format(self, values):
+        """Drop the output axis when ``y`` was 1-D in fit."""
+        return values[:, 0] if self._y_is_1d else values
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.target_tags.multi_output = True
+        return tags
