@@ -23,6 +23,8 @@ _INSTANCE_PARAMS = {
         "random_state": 0,
     },
     "Type2FuzzyRegressor": {"n_clusters": 2, "random_state": 0},
+    "ProMPRegressor": {"n_weights_per_dim": 5, "n_iter": 50},
+    "DMPRegressor": {"n_weights_per_dim": 5},
     "TrajectoryModulator": {
         "estimator": Type2FuzzyRegressor(n_clusters=2, random_state=0)
     },
@@ -78,6 +80,44 @@ _EXPECTED_FAILED_CHECKS = {
         ),
     },
 }
+
+
+# ProMP and DMP learn time-indexed demonstrations: X is one time column, and a
+# fit on several columns is refused with a ValueError. These checks fit on
+# several columns; the conventions they test are tested on time inputs in
+# tests/baselines/test_movement_primitives.py.
+_ONE_TIME_COLUMN_CHECKS = (
+    "check_dict_unchanged",
+    "check_dont_overwrite_parameters",
+    "check_dtype_object",
+    "check_estimators_dtypes",
+    "check_estimators_fit_returns_self",
+    "check_estimators_nan_inf",
+    "check_estimators_overwrite_params",
+    "check_estimators_pickle",
+    "check_f_contiguous_array_estimator",
+    "check_fit2d_predict1d",
+    "check_fit_check_is_fitted",
+    "check_fit_idempotent",
+    "check_fit_score_takes_y",
+    "check_methods_sample_order_invariance",
+    "check_methods_subset_invariance",
+    "check_n_features_in",
+    "check_n_features_in_after_fitting",
+    "check_pipeline_consistency",
+    "check_positive_only_tag_during_fit",
+    "check_readonly_memmap_input",
+    "check_regressor_data_not_an_array",
+    "check_regressor_multioutput",
+    "check_regressors_int",
+    "check_regressors_no_decision_function",
+    "check_regressors_train",
+    "check_supervised_y_2d",
+)
+for _name in ("ProMPRegressor", "DMPRegressor"):
+    _EXPECTED_FAILED_CHECKS[_name] = dict.fromkeys(
+        _ONE_TIME_COLUMN_CHECKS, "fits on several X columns; X must be time alone"
+    )
 
 
 def public_estimators():

@@ -41,7 +41,7 @@ from scipy.spatial.distance import cdist
 from sklearn.base import clone
 from sklearn.metrics.pairwise import rbf_kernel
 from sklearn.utils import check_random_state
-from sklearn.utils.validation import check_array, check_is_fitted
+from sklearn.utils.validation import check_is_fitted
 
 from ..utils import Interval, StrOptions
 from ._base import BaselineRegressor
@@ -479,37 +479,11 @@ class KMPRegressor(BaselineRegressor):
 
     def _check_via_points(self, via_inputs, via_outputs, via_covariance):
         """Validate via-points; return float arrays and covariances (n_via, O, O)."""
-        via_inputs = check_array(via_inputs, dtype=np.float64, input_name="via_inputs")
-        if via_inputs.shape[1] != self.n_features_in_:
-            raise ValueError(
-                f"via_inputs has {via_inputs.shape[1]} features, but "
-                f"{type(self).__name__} was fitted with {self.n_features_in_}."
-            )
-        n_via, n_outputs = via_inputs.shape[0], self.n_outputs_
-        via_outputs = check_array(
-            via_outputs,
-            dtype=np.float64,
-            ensure_2d=False,
-            ensure_all_finite="allow-nan",
-            input_name="via_outputs",
-        )
-        if via_outputs.ndim == 1 and n_outputs == 1:
-            via_outputs = via_outputs[:, np.newaxis]
-        if via_outputs.shape != (n_via, n_outputs):
-            raise ValueError(
-                f"via_outputs must have shape ({n_via}, {n_outputs}) (one row per "
-                f"via-input, one column per output), got {via_outputs.shape}."
-            )
-        unconstrained = np.flatnonzero(np.all(np.isnan(via_outputs), axis=1))
-        if unconstrained.size:
-            raise ValueError(
-                f"via-point(s) {unconstrained.tolist()} have no desired output "
-                "(all NaN)."
-            )
+        via_inputs, via_outputs = self._check_via_arrays(via_inputs, via_outputs)
         return (
             via_inputs,
             via_outputs,
-            self._check_via_covariance(via_covariance, n_via),
+            self._check_via_covariance(via_covariance, via_inputs.shape[0]),
         )
 
     def _check_via_covariance(self, via_covariance, n_via):

@@ -1,0 +1,170 @@
+"""Tests of ProMPRegressor and DMPRegressor (wrapping movement_primitives)."""
+
+import pickle
+import sys
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+from sklearn.base import clone
+from sklearn.exceptions import NotFittedError
+
+from t2fmp_sklearn.baselines import DMPRegressor, GMRRegressor, ProMPRegressor
+from t2fmp_sklearn.datasets import make_letter_demos
+from t2fmp_sklearn.metrics import refinement_test, trajectory_error
+
+pytest.importorskip("movement_primitives")
+
+ESTIMATORS = [ProMPRegressor, DMPRegressor]
+
+
+@pytest.fixture(scope="module")
+def letter():
+    """Five demonstrations of G on a 100-point grid (t = 0 ... 1.98)."""
+    return make_letter_demos("G", n_demos=5, n_points=100, random_state=0)
+
+
+@pytest.fixture(scope="module")
+def promp(letter):
+    return ProMPRegressor().fit(*letter)
+
+
+def _extent(y):
+    return float(np.max(np.ptp(y, axis=0)))
+
+
+# The DMP starts at rest and the generated letters do not: it lags their first
+# stroke (on the PbDlib letters it reproduces within 1.0x GMR's Et,
+# benchmarks/results/table_4_methods.md).
+@pytest.mark.parametrize(
+    "Estimator, bound", [(ProMPRegressor, 1.1), (DMPRegressor, 1.2)]
+)
+def test_reproduction_is_as_close_as_gmr(letter, Estimator, bound):
+    X, y, groups = letter
+    query = X[:100]
+    gmr = GMRRegressor(8, random_state=0).fit(X, y)
+    reference = trajectory_error(y, gmr.predict(query), groups=groups)
+    model = Estimator().fit(X, y, groups)
+    error = trajectory_error(y, model.predict(query), groups=groups)
+    assert error <= bound * reference
+
+
+@pytest.mark.parametrize("Estimator", ESTIMATORS)
+def test_reproduction_is_c2(letter, Estimator):
+    X, y, groups = letter
+    model = Estimator().fit(X, y, groups)
+    result = refinement_test(model.predict, 0.0, 1.98, n_points=400, factor=4)
+    assert 3.5 < result["velocity_ratio"] < 4.5
+    assert 3.5 < result["acceleration_ratio"] < 4.5
+
+
+def test_promp_via_points_are_met_and_the_original_kept(letter, promp):
+    X, y, _ = letter
+    before = promp.predict(X[:100])
+    via_t = np.array([[0.3], [1.01], [1.7]])
+    via_y = np.array([[2.0, -4.0], [5.0, 1.0], [-6.0, 3.0]])
+    modulated = promp.modulate(via_t, via_y)
+    assert np.max(np.abs(modulated.predict(via_t) - via_y)) <= 1e-3 * _extent(y)
+    assert_allclose(promp.predict(X[:100]), before, rtol=0, atol=0)
+    assert modulated.get_params() == promp.get_params()
+    # The band shrinks at the via-points.
+    _, std = modulated.predict(via_t, return_std=True)
+    _, prior_std = promp.predict(via_t, return_std=True)
+    assert np.all(std < 0.05 * prior_std)
+
+
+def test_promp_nan_via_outputs_are_left_free(letter, promp):
+    via_t = np.array([[0.5]])
+    free = promp.modulate(via_t, [[3.0, np.nan]])
+    # Gaussian conditioning on the first output alone: the second follows its
+    # prior correlation with the first, ξ₁ = μ₁ + Σ₁₀/Σ₀₀ (3 − μ₀).
+    phase = promp._phase(via_t[:, 0])
+    cov = promp.promp_.cov_trajectory(np.append(phase, 1.0))  # dims-major
+    mean = promp.predict(via_t)[0]
+    expected = mean[1] + cov[2, 0] / cov[0, 0] * (3.0 - mean[0])
+    assert_allclose(free.predict(via_t)[0], [3.0, expected], rtol=1e-5, atol=1e-6)
+
+
+def test_promp_std_and_outside_the_range(letter, promp):
+    X, _, _ = letter
+    mean, std = promp.predict(X[:100], return_std=True)
+    assert mean.shape == std.shape == (100, 2)
+    assert np.all(std > 0)
+    # Outside the demonstrated times the phase is clamped: the ends are held.
+    assert_allclose(promp.predict([[-1.0], [5.0]]), promp.predict([[0.0], [1.98]]))
+
+
+def test_dmp_derivatives_are_the_splines(letter):
+    X, y, groups = letter
+    dmp = DMPRegressor().fit(X, y, groups)
+    t = np.array([[0.31], [1.11]])  # between the rollout's samples
+    value, velocity, acceleration = dmp.predict_derivatives(t)
+    h = 1e-4
+    step = dmp.predict(t + h) - dmp.predict(t - h)
+    assert_allclose(velocity[:, :, 0], step / (2 * h), rtol=1e-4, atol=1e-4)
+    curvature = dmp.predict(t + h) - 2 * value + dmp.predict(t - h)
+    assert_allclose(acceleration[:, :, 0, 0], curvature / h**2, rtol=1e-3, atol=1e-2)
+    with pytest.raises(ValueError, match="return_std"):
+        dmp.predict(t, return_std=True)
+
+
+def test_dmp_obstacle_coupling_moves_the_path_away(letter):
+    from movement_primitives.dmp import CouplingTermObstacleAvoidance2D
+
+    X, y, groups = letter
+    dmp = DMPRegressor().fit(X, y, groups)
+    path = dmp.predict(X[:100])
+    obstacle = path[50] + [0.3, 0.0]
+    coupled = dmp.avoid(CouplingTermObstacleAvoidance2D(obstacle))
+    new_path = coupled.predict(X[:100])
+    distance = np.min(np.linalg.norm(path - obstacle, axis=1))
+    assert np.min(np.linalg.norm(new_path - obstacle, axis=1)) > distance
+    assert_allclose(dmp.predict(X[:100]), path)  # the original is kept
+    with pytest.raises(TypeError, match="coupling"):
+        dmp.avoid(object())
+
+
+@pytest.mark.parametrize("Estimator", ESTIMATORS)
+def test_estimator_conventions_on_time_inputs(letter, Estimator):
+    """What the generic checks test, on one time column (they use several)."""
+    X, y, groups = letter
+    model = Estimator()
+    with pytest.raises(NotFittedError):
+        model.predict(X[:5])
+    assert model.fit(X, y, groups) is model
+    assert model.n_features_in_ == 1
+    prediction = model.predict(X[:100])
+    # Idempotent, independent of the row order, pickled and cloned.
+    assert_allclose(clone(model).fit(X, y, groups).predict(X[:100]), prediction)
+    order = np.random.default_rng(0).permutation(X.shape[0])
+    shuffled = clone(model).fit(X[order], y[order], groups[order])
+    assert_allclose(shuffled.predict(X[:100]), prediction, atol=1e-8 * _extent(y))
+    restored = pickle.loads(pickle.dumps(model))
+    assert_allclose(restored.predict(X[:100]), prediction)
+    # Subsets and lists predict the same; a 1-D y gives 1-D predictions.
+    assert_allclose(model.predict(X[10:20]), prediction[10:20], atol=1e-10)
+    assert_allclose(model.predict(X[:100].tolist()), prediction)
+    single = clone(model).fit(X, y[:, 0], groups)
+    assert single.predict(X[:3]).shape == (3,)
+
+
+@pytest.mark.parametrize("Estimator", ESTIMATORS)
+def test_bad_inputs_are_refused_with_clear_errors(letter, Estimator):
+    X, y, groups = letter
+    with pytest.raises(ValueError, match="one column"):
+        Estimator().fit(np.hstack([X, X]), y, groups)
+    bad = X.copy()
+    bad[3, 0] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        Estimator().fit(bad, y, groups)
+    with pytest.raises(ValueError, match="groups"):
+        Estimator().fit(X, y, groups[:-1])
+    fitted = Estimator().fit(X, y, groups)
+    with pytest.raises(ValueError, match="features"):
+        fitted.predict(np.hstack([X, X]))
+
+
+def test_missing_package_names_the_extra(letter, monkeypatch):
+    monkeypatch.setitem(sys.modules, "movement_primitives", None)
+    with pytest.raises(ImportError, match=r"t2fmp-sklearn\[baselines\]"):
+        ProMPRegressor().fit(*letter)
