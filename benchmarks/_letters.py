@@ -24,7 +24,12 @@ from scipy.interpolate import CubicSpline
 from sklearn.exceptions import ConvergenceWarning
 
 from t2fmp_sklearn import Type2FuzzyRegressor
-from t2fmp_sklearn.baselines import GMRRegressor, KMPRegressor
+from t2fmp_sklearn.baselines import (
+    DMPRegressor,
+    GMRRegressor,
+    KMPRegressor,
+    ProMPRegressor,
+)
 from t2fmp_sklearn.datasets import load_demonstrations, make_letter_demos
 from t2fmp_sklearn.fuzzy import PAPER_PARAMETERS
 from t2fmp_sklearn.metrics import (
@@ -219,6 +224,8 @@ METHODS = {
     "GMR": lambda n, seed: GMRRegressor(n, random_state=seed),
     "gmr package": _gmr_package,
     "KMP": lambda n, seed: KMPRegressor(n, random_state=seed),
+    "ProMP": lambda n, seed: ProMPRegressor(),
+    "DMP": lambda n, seed: DMPRegressor(),
     "Type-1": _fuzzy(type1=True),
     "T2FMP": _fuzzy(),
     "T2FMP (paper-exact)": _fuzzy(paper=True),
@@ -229,8 +236,12 @@ METHODS = {
 METHODS_NOTE = (
     "Methods: `GMR` = `GMRRegressor` (scikit-learn GaussianMixture, full covariances, "
     "k-means init); `gmr package` = `gmr.sklearn.GaussianMixtureRegressor` "
-    "(init_params='kmeans++'); `KMP` = `KMPRegressor` (GMR reference, gamma=6, "
-    "lambda=1, lambda_c=60, the authors' letter settings); `T2FMP` = "
+    "(init_params='kmeans++'); `KMP` = `KMPRegressor` (GMR reference, defaults "
+    "relative to the data: gamma = 20/Var(t), lambda = 0.2/Var(y), about 60 and "
+    "0.01 on the letters); `ProMP` = `ProMPRegressor()` (movement_primitives, 20 "
+    "basis functions per output; its number of weights is not the number of "
+    "components); `DMP` = `DMPRegressor()` (movement_primitives, 50 weights per "
+    "output, fitted to the mean demonstration); `T2FMP` = "
     "`Type2FuzzyRegressor` defaults (antecedent='marginal', interval='proportional', "
     "softening=3, consequent='global'); `T2FMP (paper-exact)` = "
     "`fuzzy.PAPER_PARAMETERS` (antecedent='paper', interval='clip', softening=0, "
@@ -244,16 +255,28 @@ METHODS_NOTE = (
 )
 
 
+#: The package's estimators, fitted with the demonstration labels.
+_TAKE_GROUPS = (
+    Type2FuzzyRegressor,
+    GMRRegressor,
+    KMPRegressor,
+    ProMPRegressor,
+    DMPRegressor,
+)
+
+
 def _fit(model, demos):
     """Fit, passing the demonstration labels to the estimators that take them."""
-    if isinstance(model, Type2FuzzyRegressor | GMRRegressor | KMPRegressor):
+    if isinstance(model, _TAKE_GROUPS):
         return model.fit(demos.X, demos.y, groups=demos.groups)
     return model.fit(demos.X, demos.y)
 
 
 def _predict(model, X):
     """Reproduction and its standard deviation (None when the method has none)."""
-    if isinstance(model, Type2FuzzyRegressor | GMRRegressor | KMPRegressor):
+    if isinstance(
+        model, Type2FuzzyRegressor | GMRRegressor | KMPRegressor | ProMPRegressor
+    ):
         return model.predict(X, return_std=True)
     return model.predict(X), None
 
@@ -510,6 +533,8 @@ COMPARED = [
     "GMR",
     "gmr package",
     "KMP",
+    "ProMP",
+    "DMP",
     "Type-1",
     "T2FMP",
     "T2FMP (paper-exact)",

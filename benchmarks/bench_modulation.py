@@ -16,9 +16,12 @@ sides (+, -, +), and every method is modulated through the same via-points:
 - ``T2FMP paper``: ``Type2FuzzyRegressor(10, **PAPER_PARAMETERS)`` and the printed
   Algorithm 2 (``via_coef="min_norm"``: a crisp rule per via-point, the learned
   rules unchanged);
-- ``KMP``: ``KMPRegressor(10)`` as it is (γ = 6, λ = 1), its own via-point update;
-- ``KMP γ=60 λ=0.01``: KMP with a kernel and regularisation suited to the
-  letters' units (time in [0, 2] s).
+- ``KMP``: ``KMPRegressor(10)``, its defaults (kernel and regularisations relative
+  to the data: γ ≈ 60, λ ≈ 0.01 on the letters), its own via-point update;
+- ``KMP authors' γ=6 λ=1``: KMP with the settings of the KMP authors' letter
+  demonstrations (the previous defaults);
+- ``ProMP``: ``ProMPRegressor()`` (movement_primitives), conditioned on the
+  via-points (exact positions).
 
 Each modulated trajectory is compared with its own learned one: the via-point
 error, Em (mean distance), St (smoothness as printed), the RMS acceleration and
@@ -33,6 +36,8 @@ same run (Table IX), and the superposition of three candidates (Experiment IV),
 with the distance of Eq. (23) as printed against the joint input-output one.
 """
 
+from functools import partial
+
 import numpy as np
 import pandas as pd
 from _harness import ResultsWriter, progress, run_main, shared_data_dir, time_callable
@@ -40,7 +45,7 @@ from scipy.spatial.distance import cdist
 from sklearn.frozen import FrozenEstimator
 
 from t2fmp_sklearn import Type2FuzzyRegressor
-from t2fmp_sklearn.baselines import KMPRegressor
+from t2fmp_sklearn.baselines import KMPRegressor, ProMPRegressor
 from t2fmp_sklearn.datasets import load_demonstrations, make_letter_demos
 from t2fmp_sklearn.fuzzy import PAPER_PARAMETERS
 from t2fmp_sklearn.metrics import (
@@ -70,7 +75,7 @@ PAPER_VII = {
     "T": {"KMP": (0.785, 10.178, 0.170), "T2FMP": (1.1e-3, 1.946, 0.168)},
 }
 
-KMP_TUNED = "KMP γ=60 λ=0.01"
+KMP_TUNED = "KMP authors' γ=6 λ=1"
 
 
 def methods(seed):
@@ -93,8 +98,15 @@ def methods(seed):
         ),
         "KMP": KMPRegressor(N_CLUSTERS, random_state=seed),
         KMP_TUNED: KMPRegressor(
-            N_CLUSTERS, gamma=60.0, mean_regularization=0.01, random_state=seed
+            N_CLUSTERS,
+            gamma=6.0,
+            mean_regularization=1.0,
+            covariance_regularization=60.0,
+            via_covariance=1e-6,
+            via_replace_distance=5e-4,
+            random_state=seed,
         ),
+        "ProMP": ProMPRegressor(),
     }
 
 
@@ -139,7 +151,7 @@ def via_points(times, learned, extent, fractions=FRACTIONS, signs=SIGNS):
 
 
 def fit(estimator, X, y, groups):
-    if isinstance(estimator, TrajectoryModulator):
+    if isinstance(estimator, TrajectoryModulator | ProMPRegressor):
         return estimator.fit(X, y, groups=groups)
     return estimator.fit(X, y)
 
@@ -279,6 +291,40 @@ def speed_rows(base, X, via, args, rounds, timing):
     return rows
 
 
+def kmp_speed_rows(args, seed):
+    """KMP's via-point update against its own fit, at N reference points.
+
+    The letter G resampled to N points per demonstration (4 demonstrations,
+    N = 200 and 2000; 200 and 500 in quick mode), three via-points; ratios of
+    median times measured in the same run.
+    """
+    rows = []
+    repeat = 1 if args.quick else 3
+    for n in (200, 500) if args.quick else (200, 2000):
+        X, y, _ = make_letter_demos("G", n_demos=4, n_points=n, random_state=seed)
+        kmp = KMPRegressor(8, random_state=seed)
+        fit_time = time_callable(partial(kmp.fit, X, y), repeat=repeat).median
+        via_t = np.array([[0.4], [1.0053], [1.6]])
+        via_y = kmp.predict(via_t) + 1.0
+        modulate_time = time_callable(
+            partial(kmp.modulate, via_t, via_y), repeat=3 * repeat, min_time=0.01
+        ).median
+        target = 0.1 if n == 200 else 0.02
+        rows.append(
+            {
+                "N": n,
+                "fit [ms]": 1e3 * fit_time,
+                "modulate, 3 via-points [ms]": 1e3 * modulate_time,
+                "ratio": modulate_time / fit_time,
+                "target": target if n in (200, 2000) else "-",
+                "met": bool(modulate_time / fit_time <= target)
+                if n in (200, 2000)
+                else "-",
+            }
+        )
+    return rows
+
+
 def superposition_rows(base, X, y, extent):
     """Experiment IV: three candidates, one keypoint each; Eq. (23) variants."""
     times = np.unique(X)[:, None]
@@ -370,7 +416,7 @@ def summary_table(results):
                 "acceleration ratio",
             )
         }
-        for kmp in ("KMP", KMP_TUNED):
+        for kmp in ("KMP", KMP_TUNED, "ProMP"):
             reference = means.loc[(source, kmp)]
             for column, short in (
                 ("RMS acceleration", "acc"),
@@ -394,14 +440,14 @@ def targets_table(summary, results):
         c2 = bool(
             min(ours["velocity ratio"].min(), ours["acceleration ratio"].min()) >= 2.5
         )
-        for kmp in ("KMP", KMP_TUNED):
+        for kmp in ("KMP", KMP_TUNED, "ProMP"):
             rows.append(
                 {
                     "source": source,
                     "against": kmp,
                     "via-points exact (<= 1e-6 extent)": exact,
                     "refinement ratios >= 2.5 (every letter)": c2,
-                    "Em <= KMP's": bool(row[f"Em / {kmp}"] <= 1.0),
+                    "Em <= its": bool(row[f"Em / {kmp}"] <= 1.0),
                     "RMS acceleration <= 1.5x": bool(row[f"acc / {kmp}"] <= 1.5),
                     "RMS jerk <= 1.5x": bool(row[f"jerk / {kmp}"] <= 1.5),
                     "change: acceleration <= 1.5x": bool(
@@ -470,7 +516,7 @@ def main(args):
     summary = summary_table(results)
     writer.add_table(
         summary,
-        heading="Summary: means over the letters, ratios to KMP in the same run",
+        heading="Summary: means over the letters, ratios to KMP and ProMP (same run)",
         notes="Targets: refinement ratios >= 2.5; RMS acceleration and jerk <= 1.5x "
         "KMP's with Em <= KMP's. `change acc` and `change jerk`: those of the "
         "change of the trajectory, which do not include the learned "
@@ -518,6 +564,17 @@ def main(args):
         "`Type2FuzzyRegressor.predict` of the learned primitive on the same "
         "inputs. The paper: 1.3 ms (200 points) and 1.9 ms (20 000), MATLAB "
         "on an i7-7700HQ, one via-point.",
+        float_format="{:.3g}",
+    )
+    writer.add_table(
+        pd.DataFrame(kmp_speed_rows(args, args.seed)).set_index("N"),
+        heading="KMP: via-point update against its own fit",
+        notes="`KMPRegressor(8)` on the letter G resampled to N points per "
+        "demonstration (4 demonstrations: N reference inputs, 2N unknowns); "
+        "`modulate` with 3 via-points (one inserted between grid points) solves "
+        "through the fitted factor (a bordered solve, O(N²)); `fit` includes "
+        "the GMR reference and both factorisations (O(N³)). Medians of repeated "
+        "calls in the same run.",
         float_format="{:.3g}",
     )
     writer.add_table(

@@ -51,6 +51,8 @@ SMOOTHNESS_METHODS = {
     ),
     "GMR": METHODS["GMR"],
     "KMP": METHODS["KMP"],
+    "ProMP": METHODS["ProMP"],
+    "DMP": METHODS["DMP"],
 }
 
 #: Points of the coarse grid of the refinement test (the fine one has 4x more).
