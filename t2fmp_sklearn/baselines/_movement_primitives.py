@@ -233,7 +233,7 @@ class ProMPRegressor(BaselineRegressor):
 
         The weight distribution is conditioned on every via-point in turn
         (``ProMP.condition_position``: Gaussian conditioning, Eqs. (5)-(6) of
-        [1]_, so the order does not matter). This estimator is not changed.
+        the ProMP paper, so the order does not matter). This estimator is not changed.
 
         Parameters
         ----------
