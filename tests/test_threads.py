@@ -49,6 +49,7 @@ def two_blas_threads():
 # program that fits in worker threads.
 _INTERLEAVED = """
 import json, threading
+import numpy  # loads the BLAS: the package's imports are lazy
 from threadpoolctl import threadpool_info
 from t2fmp_sklearn.utils import single_blas_thread
 

@@ -1,4 +1,8 @@
-"""Baselines the T2FMP is compared with: GMR and kernelized movement primitives."""
+"""Baselines the T2FMP is compared with: GMR, KMP, and ProMP and DMP.
+
+ProMP and DMP wrap ``movement_primitives`` (``pip install
+"t2fmp-sklearn[baselines]"``), imported when they are fitted.
+"""
 
 from .._lazy import attach
 
@@ -8,5 +12,6 @@ __getattr__, __dir__, __all__ = attach(
         "._gmr": ["GMRRegressor"],
         "._kmp": ["KMPRegressor"],
         "._kmp_superposition": ["kmp_superpose"],
+        "._movement_primitives": ["DMPRegressor", "ProMPRegressor"],
     },
 )
