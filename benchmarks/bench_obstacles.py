@@ -54,7 +54,8 @@ QUICK_SCENES = ("disk (2-D, convex)", "sphere (3-D, convex)")
 #: The library's default gains of its obstacle coupling terms.
 DEFAULT_GAMMA, DEFAULT_BETA = 1000.0, 20.0 / np.pi
 #: The hand-tuning search: γ on a doubling grid (β at its default), smallest first.
-GAMMA_GRID = DEFAULT_GAMMA * 2.0 ** np.arange(-2, 7)  # 250 ... 64 000: 9 settings
+# 15.6 ... 64 000, 13 settings: 20 summed centres act as one term 20 times stronger.
+GAMMA_GRID = DEFAULT_GAMMA * 2.0 ** np.arange(-6, 7)
 QUICK_GRID = DEFAULT_GAMMA * 2.0 ** np.array([0, 2, 4])
 
 #: Obstacle representations: (label, points of the coupling term).
@@ -346,6 +347,8 @@ def summary(table):
             "max free part moved / W [%]": grouped["free part moved / W [%]"].max(),
             "max length ratio": grouped["length ratio"].max(),
             "min acceleration ratio": grouped["acceleration ratio"].min(),
+            "median RMS acceleration": grouped["RMS acceleration"].median(),
+            "median RMS jerk": grouped["RMS jerk"].median(),
             "median RMS jerk / learnt": grouped["RMS jerk / learnt"].median(),
             "median T / T FMPEC": grouped["T / T FMPEC"].median(),
             "median (T + tuning) / T FMPEC": grouped["(T + tuning) / T FMPEC"].median(),
@@ -365,7 +368,10 @@ def _best(free, column):
 
 
 def verdict(table):
-    """Per scene: which methods are certified free, and which of those wins."""
+    """Per scene: which methods are certified free, and which of those wins.
+
+    Only certified-free paths compete; the winner's value is in brackets.
+    """
     rows = []
     for scene, rows_of_scene in table.groupby("scene", sort=False):
         free = rows_of_scene[rows_of_scene["free (certified)"]]
@@ -375,6 +381,9 @@ def verdict(table):
                 "certified free": ", ".join(free["method"]) or "none",
                 "least max deviation / W [%]": _best(free, "max deviation / W [%]"),
                 "least free part moved / W [%]": _best(free, "free part moved / W [%]"),
+                "least length ratio": _best(free, "length ratio"),
+                "least RMS acceleration": _best(free, "RMS acceleration"),
+                "least RMS jerk": _best(free, "RMS jerk"),
                 "least (T + tuning) / T FMPEC": _best(free, "(T + tuning) / T FMPEC"),
             }
         )
@@ -395,10 +404,11 @@ library's defaults: γ = {DEFAULT_GAMMA:g}, β = 20/π. Obstacle representation:
 `centroid` = one library term at the mean of the cloud; `cluster centres` = the
 library's term summed over the environment's 20 G-K cluster centres (the adapter
 `ObstaclePoints` of this script, same γ and β per centre). Hand tuning: γ on the
-doubling grid {", ".join(f"{g:g}" for g in GAMMA_GRID)} (9 settings, β at its
-default), smallest first; the criterion is the smallest γ whose path is certified
-free (`check_path` against the environment between the {FMPEC_POINTS} evaluation
-inputs, as FMPEC's own convergence test); the search stops there (`settings tried`).
+doubling grid {", ".join(f"{g:.4g}" for g in GAMMA_GRID)} ({len(GAMMA_GRID)} settings,
+β at its default), smallest first; the criterion is the smallest γ whose path is
+certified free (`check_path` against the environment between the {FMPEC_POINTS}
+evaluation inputs, as FMPEC's own convergence test); the search stops there
+(`settings tried`).
 Without a free setting, the γ of largest certified min Γ is kept and the row says
 so. `hand tuning needed`: whether the library's default γ left the path colliding.
 
