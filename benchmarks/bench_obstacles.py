@@ -390,6 +390,50 @@ def verdict(table):
     return pd.DataFrame(rows).set_index("scene")
 
 
+#: Measures of the head-to-head table: column, True when larger is better.
+HEAD_TO_HEAD = (
+    ("clearance", True),
+    ("max deviation / W [%]", False),
+    ("free part moved / W [%]", False),
+    ("length ratio", False),
+    ("RMS acceleration", False),
+    ("RMS jerk", False),
+    ("(T + tuning) / T FMPEC", False),
+)
+
+
+def head_to_head(table):
+    """Per measure: scenes where FMPEC beats the best certified-free DMP row.
+
+    A scene without a certified-free DMP row counts for FMPEC.
+    """
+    rows = []
+    for column, larger in HEAD_TO_HEAD:
+        fmpec_wins, fmpec_values, dmp_values = 0, [], []
+        for _, scene in table.groupby("scene", sort=False):
+            ours = scene[scene["method"] == "FMPEC (defaults)"][column].iloc[0]
+            free = scene["method"].str.startswith("DMP") & scene["free (certified)"]
+            best = scene[free][column].agg("max" if larger else "min")  # NaN: none
+            fmpec_wins += bool(
+                np.isnan(best) or (ours > best if larger else ours < best)
+            )
+            fmpec_values.append(ours)
+            dmp_values.append(best)
+        rows.append(
+            {
+                "measure": column + (" (larger is better)" if larger else ""),
+                "scenes": len(fmpec_values),
+                "FMPEC better": fmpec_wins,
+                "best free DMP better": len(fmpec_values) - fmpec_wins,
+                "FMPEC: min": min(fmpec_values),
+                "FMPEC: max": max(fmpec_values),
+                "best free DMP: min": np.nanmin(dmp_values),
+                "best free DMP: max": np.nanmax(dmp_values),
+            }
+        )
+    return pd.DataFrame(rows).set_index("measure")
+
+
 NOTES = f"""\
 Same demonstrations for both methods ({FMPEC_POINTS}-point bent lines, 5 per scene,
 as `bench_environment_fmpec`), the same `EnvironmentClassifier(20, gain=2)` fitted on
@@ -446,6 +490,16 @@ def main(args):
         for scene in progress(scenes(args), "scenes"):
             rows += scene_rows(scene, args)
     table = pd.DataFrame(rows)
+    writer.add_table(
+        head_to_head(table),
+        heading="FMPEC against the best certified-free DMP, per measure",
+        notes=(
+            "Per scene, FMPEC (defaults) against the best value of any DMP row "
+            "(either obstacle representation, default or tuned γ) whose path is "
+            "certified free; the ranges are over the scenes."
+        ),
+        float_format="{:.3g}",
+    )
     writer.add_table(verdict(table), heading="Who wins where")
     writer.add_table(
         summary(table), heading="Summary over the scenes", float_format="{:.3g}"
