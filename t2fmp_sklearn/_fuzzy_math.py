@@ -362,8 +362,9 @@ def block_memberships(distances, exponent, positive=False):
     """Eq. (5) over the second-to-last axis, for one or several sets of clusters.
 
     Memberships are ratios to each sample's smallest distance within its set, raised
-    to ``exponent = 1/(m - 1)`` and normalised; a sample at distance zero of some
-    clusters shares its membership among exactly those clusters.
+    to ``exponent = 1/(m - 1)`` and normalised (:func:`membership_ratios`, then
+    :func:`normalize_memberships`); a sample at distance zero of some clusters
+    shares its membership among exactly those clusters.
 
     Parameters
     ----------
@@ -382,6 +383,22 @@ def block_memberships(distances, exponent, positive=False):
     memberships : ndarray of the shape of ``distances``
         The memberships of a sample in each set sum to one.
     """
+    return normalize_memberships(membership_ratios(distances, exponent, positive))
+
+
+def membership_ratios(distances, exponent, positive=False):
+    """Eq. (5) before its normalisation: ``(D_min / D_l) ** exponent``.
+
+    Proportional to the memberships of :func:`block_memberships` (a sample's
+    ratios in a set, divided by their sum, are its memberships), in [0, 1] with a
+    one at each sample's nearest cluster: what a quantity that is a ratio of sums
+    of memberships (the blend of Eq. (18)) needs, without the normalisation's two
+    passes. Parameters as :func:`block_memberships`.
+
+    Returns
+    -------
+    ratios : ndarray of the shape of ``distances``
+    """
     smallest = distances.min(axis=-2, keepdims=True)
     if positive:  # no zero distance: three passes fewer over the memberships
         ratio = np.divide(smallest, distances)
@@ -396,9 +413,14 @@ def block_memberships(distances, exponent, positive=False):
     if exact is not None and exact.any():
         # Eq. (5)'s special cases: membership only where the distance is exactly zero.
         ratio = np.where(exact, distances == 0.0, ratio)
-    # One division per sample, not per membership.
-    ratio *= 1.0 / ratio.sum(axis=-2, keepdims=True)
     return ratio
+
+
+def normalize_memberships(ratios):
+    """The ratios of :func:`membership_ratios` divided by their sum, in place."""
+    # One division per sample, not per membership.
+    ratios *= 1.0 / ratios.sum(axis=-2, keepdims=True)
+    return ratios
 
 
 def fuzzy_covariances(X, centers, weights):

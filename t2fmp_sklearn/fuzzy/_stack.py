@@ -11,7 +11,12 @@ of fitted models can run without scikit-learn, SciPy or cvxpy.
 
 import numpy as np
 
-from .._fuzzy_math import block_memberships, norm_factors
+from .._fuzzy_math import (
+    block_memberships,
+    membership_ratios,
+    norm_factors,
+    normalize_memberships,
+)
 from ._derivatives import output_derivatives, weight_derivatives
 from ._intervals import INTERVALS, LOWER_FLOOR, undamped_bounds
 
@@ -100,12 +105,16 @@ class ModelStack:
         weighted coefficients of Eq. (17) and the totals of Eq. (18) are one matrix
         product with the memberships plus a constant: rows ``[½ a g; g]`` per bound
         (the ½ of Eq. (18) folded in), and offsets ``[0; 0]`` and ``[½ Σ_l Δμ_l ā_l;
-        Σ_l Δμ_l]``.
+        Σ_l Δμ_l]``. Since a model's memberships sum to one, the constant is the
+        product of the offsets with the memberships too: they are added to every
+        rule's gains, and the blend is linear in the memberships. Each bound of
+        Eq. (18) is a ratio of two such products, unchanged when the memberships
+        are scaled: the unnormalised ratios of Eq. (5) serve as well.
 
         Returns
         -------
         gains : ndarray of shape (n_models, 2 * (n_inputs + 2), n_rules_max)
-        offsets : ndarray of shape (n_models, 2 * (n_inputs + 2), 1)
+            Zero in the columns of padding rules.
         """
         spread = self.spread[:, :, 0]  # (n_models, n_rules_max)
         gains = np.stack([1.0 - spread + LOWER_FLOOR, 1.0 - spread])  # (2, R, L)
@@ -117,8 +126,10 @@ class ModelStack:
         offsets[1, :, -1] = spread.sum(axis=1)
         n_models = self.shape[0]
         gains = rows.transpose(1, 0, 2, 3).reshape(n_models, -1, self.shape[1])
-        offsets = offsets.transpose(1, 0, 2).reshape(n_models, -1, 1)
-        return gains, offsets
+        gains += offsets.transpose(1, 0, 2).reshape(n_models, -1, 1)
+        # Padding rules have zero memberships (and ratios): zero gains keep them so.
+        gains *= self.real[:, None, :]
+        return gains
 
     def _pack_antecedents(self):
         """The arrays of :data:`_ANTECEDENT_ARRAYS`, padded to the largest model."""
@@ -235,14 +246,23 @@ class ModelStack:
         -------
         memberships : ndarray of shape (n_models, n_rules_max, n_samples)
         """
-        whitened = self.projection @ X.T
+        return block_memberships(
+            self._distances(X), self.exponent, self.positive_distances
+        )
+
+    def _distances(self, X):
+        """Softened squared distances of Eq. (15), shape (n_models, n_rules_max, n)."""
+        if self.n_inputs == 1:  # the product of the matrix product, without its call
+            whitened = self.projection * X[:, 0]
+        else:
+            whitened = self.projection @ X.T
         whitened -= self.offsets
         whitened *= whitened
         distances = whitened.reshape(*self.shape, self.n_inputs, -1)
         distances = distances[:, :, 0] if self.n_inputs == 1 else distances.sum(axis=2)
         if self.any_softening:
             distances += self.softening
-        return block_memberships(distances, self.exponent, self.positive_distances)
+        return distances
 
     def intervals(self, X):
         """Memberships, interval memberships and their sums (Eqs. (15), (16), (18)).
@@ -380,7 +400,7 @@ class ModelStack:
     def block_rows(self):
         """Samples per block of :meth:`predict`: beyond one block, many small
         matrix products (which a multi-threaded BLAS runs slower than one thread)."""
-        return max(256, self.block_elements // int(np.prod(self.shape)))
+        return max(256, self.block_elements // (self.shape[0] * self.shape[1]))
 
     def _predict_block(self, X, return_std):
         """:meth:`predict` on one block of samples."""
@@ -416,10 +436,12 @@ class ModelStack:
 
     def _predict_proportional(self, X, return_std):
         """:meth:`_predict_block` through the packed blend (:meth:`_pack_blend`)."""
-        memberships = self.memberships(X)
-        gains, offsets = self._blend
-        blended = np.matmul(gains, memberships)  # (n_models, 2 (p + 1), n)
-        blended += offsets
+        ratios = membership_ratios(
+            self._distances(X), self.exponent, self.positive_distances
+        )
+        # The blend is a ratio per bound: the ratios of Eq. (5) stand for the
+        # memberships, two passes fewer over (n_models, n_rules_max, n) arrays.
+        blended = np.matmul(self._blend, ratios)  # (n_models, 2 (p + 1), n)
         blended = blended.reshape(self.shape[0], 2, self.n_inputs + 2, -1)
         # Σ_l w_l a_l · [1; s] per bound, over its total (Eq. (18)).
         if self.n_inputs == 1:
@@ -431,4 +453,5 @@ class ModelStack:
         y = numerators.sum(axis=1).T
         if not return_std:
             return y
+        memberships = normalize_memberships(ratios)
         return y, np.sqrt(np.sum(memberships * self.variance, axis=1)).T
