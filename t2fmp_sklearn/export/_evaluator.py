@@ -10,6 +10,8 @@ Eqs. (23)-(25) and the GMR of :mod:`~t2fmp_sklearn.export._gmr`; importing this
 module loads neither scikit-learn, SciPy, cvxpy nor pandas.
 """
 
+import math
+
 import numpy as np
 
 from ..primitives._superposition_math import (
@@ -65,7 +67,7 @@ class Evaluator:
             raise ValueError(
                 f"X must have shape (n_samples, {self.n_features_in_}), got {X.shape}."
             )
-        if not np.isfinite(X).all():
+        if not _all_finite(X):
             raise ValueError("X contains NaN or infinity.")
         return X
 
@@ -106,9 +108,21 @@ class Evaluator:
         raise NotImplementedError
 
 
+#: Largest array checked element by element in Python (a control loop's one
+#: sample): below it, two NumPy calls cost more than the loop.
+_SMALL = 16
+
+
+def _all_finite(a):
+    """Whether every element of the array ``a`` is finite."""
+    if a.size <= _SMALL:
+        return all(map(math.isfinite, a.ravel().tolist()))
+    return bool(np.isfinite(a).all())
+
+
 def _finite(arrays, X):
     """``arrays``, after checking that the reproduction did not overflow."""
-    if not all(np.isfinite(a).all() for a in arrays):
+    if not all(_all_finite(a) for a in arrays):
         raise ValueError(
             "The reproduction at some rows of X is not finite in float64: the "
             f"inputs (up to {float(np.max(np.abs(X))):.3g}) lie too far from the "
@@ -130,11 +144,33 @@ class RulesEvaluator(Evaluator):
         super().__init__(header)
         self.rules = rules
         self._input_units = input_units
+        self._stack = rules.stack  # packed once, at load
+
+    def predict(self, X):
+        """The outputs at inputs ``X``, as the estimator's ``predict``.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+
+        Returns
+        -------
+        y : ndarray of shape (n_samples,) or (n_samples, n_outputs)
+            1-D when the estimator was fitted on a 1-D ``y``.
+        """
+        # The shortest way through (one time step of a control loop): no list of
+        # derivatives, the packed rules at hand.
+        X = self._inputs(X)
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            y = self._stack.predict(X)
+        if not _all_finite(y):
+            _finite([y], X)  # raises
+        return y[:, 0] if self._single_output else y
 
     def _evaluate(self, X, order):
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
             if order == 0:
-                return _finite([self.rules.stack.predict(X)], X)
+                return _finite([self._stack.predict(X)], X)
             derivatives = self.rules.predict_derivatives(
                 X, order, input_units=self._input_units
             )

@@ -13,6 +13,7 @@ import numpy as np
 
 from .._fuzzy_math import (
     block_memberships,
+    fast_power,
     membership_ratios,
     norm_factors,
     normalize_memberships,
@@ -43,6 +44,14 @@ _ANTECEDENT_ARRAYS = (
 )
 
 
+#: Samples from which the softening is added as a laid-out array.
+_TILED = 1024
+
+#: The constant regressor appended to a sample.
+_ONE = np.ones(1)
+_ONE.setflags(write=False)
+
+
 def _batches(n_samples, rows):
     """Slices of at most ``rows`` consecutive samples."""
     starts = range(0, n_samples, rows)
@@ -70,7 +79,7 @@ class ModelStack:
     """
 
     #: Rule-sample elements per block of samples, so that temporaries stay in cache.
-    block_elements = 1 << 15
+    block_elements = 1 << 16
 
     def __init__(self, models, *, antecedents=None):
         self.models = tuple(models)
@@ -95,6 +104,15 @@ class ModelStack:
         )
         self._blend = self._pack_blend() if fast.any() else None
         self._slow = None if fast.all() else np.flatnonzero(~fast)
+        # The shortcuts below depend on each fast model alone, so that they too
+        # reproduce a model the same way in every stack: positive distances of its
+        # rules (the slow models' values are replaced, their softening is moot).
+        kept = fast[:, None, None] | ~self.real[:, :, None]
+        softening = np.where(kept, self.softening, 1.0)
+        positive = fast.any() and bool(np.all(softening[self.real] > 0.0))
+        self._row = self._pack_row(softening) if positive else None
+        self._line = self._pack_line(softening) if positive else None
+        self._soft_tile = None
 
     def _pack_blend(self):
         """The hot path of :meth:`predict` for proportional intervals, packed.
@@ -130,6 +148,113 @@ class ModelStack:
         # Padding rules have zero memberships (and ratios): zero gains keep them so.
         gains *= self.real[:, None, :]
         return gains
+
+    def _pack_row(self, softening):
+        """Flat arrays of :meth:`_predict_row`, or None where it does not apply.
+
+        One sample at a time (a control loop) costs a dozen NumPy calls whatever
+        the sizes, so the fewer the better: the whitening and the centring of
+        every rule of every model in one product with ``[x; 1]``, and the packed
+        blend of every model in one block-diagonal matrix whose rows are ordered
+        (term, bound, model), so that one product gives every term of every bound
+        of every model (the other models' values are replaced by
+        :meth:`predict`). Only for softened (positive) distances
+        (``softening``, of shape (n_models, n_rules_max, 1), that of the
+        proportional models) and one fuzzifier, and small enough that the
+        block-diagonal zeros cost nothing.
+        """
+        n_models, n_rules = self.shape
+        n_terms = self.n_inputs + 2
+        size = n_terms * 2 * n_models * n_models * n_rules
+        if np.ndim(self.exponent) or size > 1 << 14:
+            return None
+        blend = self._blend.reshape(n_models, 2, n_terms, n_rules)
+        gains = np.zeros((n_terms, 2, n_models, n_models, n_rules))
+        for r in range(n_models):
+            gains[:, :, r, r] = blend[r].transpose(1, 0, 2)
+        return (
+            np.column_stack([self.projection, -self.offsets]),
+            softening.ravel(),
+            gains.reshape(n_terms, 2 * n_models, n_models * n_rules),
+        )
+
+    def _predict_row(self, x):
+        """:meth:`predict` of one sample ``x`` of shape (n_inputs,), shape (1, R)."""
+        projection, softening, gains = self._row
+        n_inputs = self.n_inputs
+        whitened = projection @ np.concatenate((x, _ONE))
+        whitened *= whitened
+        if n_inputs == 1:
+            distances = whitened
+        else:
+            distances = whitened.reshape(-1, n_inputs).sum(axis=1)
+        distances += softening
+        distances = distances.reshape(self.shape)
+        ratios = np.divide(distances.min(axis=1, keepdims=True), distances)
+        if self.exponent != 1.0:
+            ratios = fast_power(ratios, self.exponent)
+        terms = gains @ ratios.ravel()  # every term of Eq. (18): (p + 1, 2 R)
+        if n_inputs == 1:
+            numerators = terms[1] * x[0]
+        else:
+            numerators = x @ terms[1:-1]
+        numerators += terms[0]
+        numerators /= terms[-1]
+        n_models = self.shape[0]
+        return (numerators[:n_models] + numerators[n_models:])[None, :]
+
+    def _pack_line(self, softening):
+        """Arrays of :meth:`_line_ratios` (one input), or None where it does not apply.
+
+        With one input the softened distance of Eq. (15) is ``D = a² (s - c)² + δ``
+        (``a`` the whitening factor, ``c`` the centre), and the ratios of Eq. (5)
+        may be taken on ``D / a² = (s - c)² + δ / a²`` instead: they differ from
+        those of ``D`` by the factor ``a^(-2q)`` of each rule (``q`` the exponent)
+        and a factor of each sample; the first is folded into the gains of
+        :meth:`_pack_blend`, the second cancels in the blend. One pass fewer over
+        the (n_models, n_rules_max, n) arrays: ``s - c`` is formed from ``s``, not
+        from the whitened ``a s``. Positive distances only (the shares of rules at
+        distance zero of Eq. (5) are not proportional to their ratios).
+
+        Returns
+        -------
+        centers : ndarray of shape (n_models * n_rules_max, 1)
+            ``+inf`` for padding rules.
+        softening : ndarray of shape (n_models * n_rules_max, 1)
+            ``δ / a²``, zero for padding rules.
+        gains : ndarray of shape (n_models, 2 * (n_inputs + 2), n_rules_max)
+        """
+        if self.n_inputs != 1:
+            return None
+        real = self.real.ravel()
+        factor = np.where(real, self.projection[:, 0], 1.0)
+        if np.any(factor <= 0.0):
+            return None
+        squares = factor * factor
+        centers = np.where(real, self.offsets[:, 0] / factor, np.inf)
+        exponent = np.broadcast_to(self.exponent, self.shape + (1,))[:, :, 0]
+        scale = squares.reshape(self.shape) ** -exponent
+        gains = self._blend * scale[:, None, :]
+        softening = np.where(real, softening.ravel() / squares, 0.0)
+        return centers[:, None], softening[:, None], gains
+
+    def _line_ratios(self, s):
+        """Ratios of Eq. (5) on ``D / a²`` (:meth:`_pack_line`), of samples ``s``."""
+        centers, softening, _ = self._line
+        distances = np.subtract(s, centers)  # (n_models * n_rules_max, n)
+        distances *= distances
+        if self.any_softening and s.shape[0] < _TILED:
+            distances += softening
+        elif self.any_softening:
+            # A column operand costs twice a same-shape one (measured): on large
+            # blocks, the softening laid out once, kept for the next blocks.
+            tile = self._soft_tile
+            if tile is None or tile.shape[1] < s.shape[0]:
+                tile = np.repeat(softening, max(s.shape[0], self.block_rows()), axis=1)
+                self._soft_tile = tile
+            distances += tile[:, : s.shape[0]]
+        distances = distances.reshape(*self.shape, -1)
+        return membership_ratios(distances, self.exponent, positive=True)
 
     def _pack_antecedents(self):
         """The arrays of :data:`_ANTECEDENT_ARRAYS`, padded to the largest model."""
@@ -384,6 +509,11 @@ class ModelStack:
         std : ndarray of shape (n_samples, n_models), only if ``return_std``
         """
         n_samples = X.shape[0]
+        if n_samples == 1 and self._row is not None and not return_std:
+            y = self._predict_row(X[0])
+            if self._slow is not None:
+                y[:, self._slow] = self._predict_general(X, False)[:, self._slow]
+            return y
         rows_per_block = self.block_rows()
         if n_samples <= rows_per_block:  # one block of small products
             return self._predict_block(X, return_std)
@@ -436,12 +566,16 @@ class ModelStack:
 
     def _predict_proportional(self, X, return_std):
         """:meth:`_predict_block` through the packed blend (:meth:`_pack_blend`)."""
-        ratios = membership_ratios(
-            self._distances(X), self.exponent, self.positive_distances
-        )
+        if self._line is not None and not return_std:
+            ratios, gains = self._line_ratios(X[:, 0]), self._line[2]
+        else:
+            ratios = membership_ratios(
+                self._distances(X), self.exponent, self.positive_distances
+            )
+            gains = self._blend
         # The blend is a ratio per bound: the ratios of Eq. (5) stand for the
         # memberships, two passes fewer over (n_models, n_rules_max, n) arrays.
-        blended = np.matmul(self._blend, ratios)  # (n_models, 2 (p + 1), n)
+        blended = np.matmul(gains, ratios)  # (n_models, 2 (p + 1), n)
         blended = blended.reshape(self.shape[0], 2, self.n_inputs + 2, -1)
         # Σ_l w_l a_l · [1; s] per bound, over its total (Eq. (18)).
         if self.n_inputs == 1:

@@ -182,6 +182,8 @@ def test_evaluator_checks_its_inputs(fitted):
         evaluator.predict(np.zeros(3))
     with pytest.raises(ValueError, match="NaN or infinity"):
         evaluator.predict([[np.nan]])
+    with pytest.raises(ValueError, match="NaN or infinity"):  # beyond a few samples
+        evaluator.predict(np.r_[np.zeros(40), np.inf][:, None])
     with pytest.raises(ValueError, match="order must be 0, 1 or 2"):
         evaluator.predict_derivatives([[0.5]], order=3)
     with pytest.raises(ValueError, match="not finite"):

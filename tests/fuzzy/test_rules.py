@@ -42,6 +42,42 @@ def test_one_pass_equals_each_model_alone(fitted, letter):
     np.testing.assert_allclose(memberships.sum(axis=1), 1.0)
 
 
+def _sample_inputs(n_inputs, n=40):
+    t = np.linspace(-0.3, 2.3, n)
+    return np.column_stack([t, np.sin(3.0 * t)][:n_inputs])
+
+
+@pytest.mark.parametrize(
+    "n_inputs, fuzzifier, padded",
+    [(1, 2.0, False), (1, 2.0, True), (1, 3.0, False), (2, 2.0, True)],
+)
+def test_one_sample_and_blocks_equal_one_pass(letter, n_inputs, fuzzifier, padded):
+    from t2fmp_sklearn import GKClustering
+
+    X, y, groups = letter
+    X = _sample_inputs(n_inputs, len(X)) if n_inputs > 1 else X
+    models = [
+        Type2FuzzyRegressor(
+            k, clusterer=GKClustering(fuzzifier=fuzzifier, tol=1e-2), random_state=0
+        ).fit(X, y, groups=groups)
+        for k in ((6, 4) if padded else (6,))
+    ]
+    rules = RuleSet.concatenate([m.rules_ for m in models])
+    assert rules.stack._row is not None  # the one-sample path applies here
+    queries = _sample_inputs(n_inputs)
+    whole = rules.predict(queries)
+    # One sample at a time (a control loop): the flat one-sample path.
+    rows = np.vstack([rules.predict(queries[i : i + 1]) for i in range(len(queries))])
+    extent = np.abs(whole).max()
+    np.testing.assert_allclose(rows, whole, rtol=1e-12, atol=1e-12 * extent)
+    # Many blocks of a few samples: the same as one block.
+    many = _sample_inputs(n_inputs, 700)
+    blocked = RuleSet(rules.models)
+    blocked.stack.block_elements = 1
+    assert 2 * blocked.stack.block_rows() < len(many)
+    np.testing.assert_allclose(blocked.predict(many), rules.predict(many), rtol=1e-13)
+
+
 def test_new_rule_sets_leave_the_old_one_unchanged(fitted):
     rules = fitted.rules_
     before = rules.predict(_t())
