@@ -18,6 +18,10 @@ machine falls on both; the ratio is the median of the per-repeat ratios.
 
 Beside them, for information: the evaluators of a modulated T2FMP, a superposition
 of two of them and a GMR, on one point.
+
+Run from the repository root (writes ``benchmarks/results/deployment.md``/``.csv``)::
+
+    OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python benchmarks/bench_deployment.py
 """
 
 import io
