@@ -18,7 +18,7 @@ __all__ = ["RuleSet", "RuleSetMixin"]
 
 def _check_finite_result(arrays, X):
     """Raise a ValueError if a reproduction over- or underflowed to non-finite."""
-    if not all(np.all(np.isfinite(a)) for a in arrays):
+    if not all(np.isfinite(a).all() for a in arrays):
         raise ValueError(
             "The reproduction at some rows of X is not finite in float64: the "
             f"inputs (up to {float(np.max(np.abs(X))):.3g}) lie so far from the "
@@ -64,7 +64,7 @@ class RuleSetMixin(MultiOutputMixin):
             The outputs (1-D when ``y`` was 1-D at fit).
         std : ndarray of the same shape, only if ``return_std``
         """
-        check_is_fitted(self)
+        check_is_fitted(self, "rules_")  # the fitted value (cheaper than a scan)
         X = validate_data(self, X, dtype=np.float64, reset=False)
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
             result = self.rules_.predict(X, return_std)
@@ -92,7 +92,7 @@ class RuleSetMixin(MultiOutputMixin):
             n_features, n_features) (velocity and acceleration references for a
             time input). Always 2-D in the outputs, also when ``y`` was 1-D.
         """
-        check_is_fitted(self)
+        check_is_fitted(self, "rules_")  # the fitted value (cheaper than a scan)
         X = validate_data(self, X, dtype=np.float64, reset=False)
         order = check_order(order)
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
