@@ -147,17 +147,7 @@ class RulesEvaluator(Evaluator):
         self._stack = rules.stack  # packed once, at load
 
     def predict(self, X):
-        """The outputs at inputs ``X``, as the estimator's ``predict``.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-
-        Returns
-        -------
-        y : ndarray of shape (n_samples,) or (n_samples, n_outputs)
-            1-D when the estimator was fitted on a 1-D ``y``.
-        """
+        """:meth:`Evaluator.predict`, straight to the packed rules."""
         # The shortest way through (one time step of a control loop): no list of
         # derivatives, the packed rules at hand.
         X = self._inputs(X)
