@@ -319,7 +319,7 @@ class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator)
     n_outputs_ : int
         Number of position coordinates (2 or 3).
     n_features_in_ : int
-        Number of inputs.
+        Number of inputs ``s`` (usually one: the time).
     feature_names_in_ : ndarray of shape (`n_features_in_`,)
         Names of the inputs, when ``X`` has string column names.
 

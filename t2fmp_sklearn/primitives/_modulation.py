@@ -186,11 +186,11 @@ class TrajectoryModulator(
     threshold_ : ndarray of shape (n_outputs,)
         ``ζ`` of each output model.
     n_outputs_ : int
-        Number of outputs.
+        Number of outputs, those of the learned primitive.
     n_features_in_ : int
-        Number of inputs.
+        Number of inputs of the learned primitive (the via inputs have as many).
     feature_names_in_ : ndarray of shape (`n_features_in_`,)
-        Names of the inputs, when ``X`` has string column names.
+        The string column names of ``X`` at :meth:`fit`, if it had them.
 
     See Also
     --------

@@ -270,11 +270,11 @@ class TrajectorySuperposition(MultiOutputMixin, RegressorMixin, _BaseComposition
         the result back to poses; :meth:`predict_derivatives` and
         :meth:`candidate_memberships` are those of the blended outputs.
     n_outputs_ : int
-        Number of outputs.
+        Number of outputs, the same for every candidate.
     n_features_in_ : int
-        Number of inputs.
+        Number of inputs, the same for every candidate and keypoint.
     feature_names_in_ : ndarray of shape (`n_features_in_`,)
-        Names of the inputs, when ``X`` has string column names.
+        Input names (only when ``X`` at :meth:`fit` had string column names).
 
     See Also
     --------
