@@ -260,7 +260,9 @@ class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator)
         trajectory order; the path between consecutive inputs (the straight line
         between them in the input space) is certified too. ``None``: the inputs of
         the first demonstration (the rows of ``X`` of ``groups[0]``; without
-        ``groups``, the distinct rows of ``X`` in order of first appearance). An int
+        ``groups``, the distinct rows of ``X`` in order of first appearance; for a
+        T2FMP fitted with ``time_alignment="dtw"``, the time stamps of its
+        alignment's reference). An int
         ``n``: ``n`` inputs evenly spaced over the training range of a single input
         (300 in the experiments of the paper).
 
