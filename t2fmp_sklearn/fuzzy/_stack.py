@@ -9,6 +9,8 @@ and :mod:`t2fmp_sklearn._fuzzy_math`), it needs NumPy alone, so that an evaluato
 of fitted models can run without scikit-learn, SciPy or cvxpy.
 """
 
+from functools import cached_property
+
 import numpy as np
 
 from .._fuzzy_math import (
@@ -110,9 +112,22 @@ class ModelStack:
         kept = fast[:, None, None] | ~self.real[:, :, None]
         softening = np.where(kept, self.softening, 1.0)
         positive = fast.any() and bool(np.all(softening[self.real] > 0.0))
-        self._row = self._pack_row(softening) if positive else None
-        self._line = self._pack_line(softening) if positive else None
+        # Packed when first used: a rule set derived for one prediction (a
+        # via-point modulation) packs only the path that prediction takes.
+        self._shortcut_softening = softening if positive else None
         self._soft_tile = None
+
+    @cached_property
+    def _row(self):
+        """The packed one-sample path (:meth:`_pack_row`), or None."""
+        softening = self._shortcut_softening
+        return None if softening is None else self._pack_row(softening)
+
+    @cached_property
+    def _line(self):
+        """The packed one-input path (:meth:`_pack_line`), or None."""
+        softening = self._shortcut_softening
+        return None if softening is None else self._pack_line(softening)
 
     def _pack_blend(self):
         """The hot path of :meth:`predict` for proportional intervals, packed.
