@@ -208,6 +208,21 @@ def _fmpec_fit(X, y, groups, env, origin, **params):
         return fmpec.fit(X, y, groups=groups)
 
 
+def smoothness_columns(report, reference):
+    """The refinement ratios and the RMS acceleration and jerk of a regulated path
+    (a :func:`regulation_report`), and the latter two against the learnt path's."""
+    return {
+        "velocity ratio": report["velocity ratio"],
+        "acceleration ratio": report["acceleration ratio"],
+        "RMS acceleration": report["RMS acceleration"],
+        "RMS acceleration / learnt": (
+            report["RMS acceleration"] / reference["RMS acceleration"]
+        ),
+        "RMS jerk": report["RMS jerk"],
+        "RMS jerk / learnt": report["RMS jerk"] / reference["RMS jerk"],
+    }
+
+
 def _row(fmpec, clean, learnt, reference):
     """Columns of one fitted FMPEC, against the user's learnt T2FMP."""
     report = regulation_report(fmpec, clean, learnt=learnt)
@@ -224,14 +239,7 @@ def _row(fmpec, clean, learnt, reference):
             f"{reference['self-crossings']} → {report['self-crossings']}"
         ),
         "more self-crossings": report["self-crossings"] > reference["self-crossings"],
-        "velocity ratio": report["velocity ratio"],
-        "acceleration ratio": report["acceleration ratio"],
-        "RMS acceleration": report["RMS acceleration"],
-        "RMS acceleration / learnt": (
-            report["RMS acceleration"] / reference["RMS acceleration"]
-        ),
-        "RMS jerk": report["RMS jerk"],
-        "RMS jerk / learnt": report["RMS jerk"] / reference["RMS jerk"],
+        **smoothness_columns(report, reference),
         "scale ω": fmpec.scale_,
     }
 

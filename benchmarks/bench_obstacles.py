@@ -34,6 +34,7 @@ from _fmpec_section import (
     _environment,
     _fmpec_fit,
     _scaled_cloud,
+    smoothness_columns,
 )
 from _harness import ResultsWriter, progress, run_main, time_callable
 from threadpoolctl import threadpool_limits
@@ -201,14 +202,7 @@ def measure(fmpec, clean, regressor, learnt, reference):
         "max deviation / W [%]": 100.0 * report["max change / W"],
         "free part moved / W [%]": 100.0 * report["free part moved / W"],
         "length ratio": report["length ratio"],
-        "velocity ratio": report["velocity ratio"],
-        "acceleration ratio": report["acceleration ratio"],
-        "RMS acceleration": report["RMS acceleration"],
-        "RMS acceleration / learnt": (
-            report["RMS acceleration"] / reference["RMS acceleration"]
-        ),
-        "RMS jerk": report["RMS jerk"],
-        "RMS jerk / learnt": report["RMS jerk"] / reference["RMS jerk"],
+        **smoothness_columns(report, reference),
     }
 
 
