@@ -3,7 +3,8 @@
 The generators (:func:`make_letter_demos`, :func:`make_retimed_demos`,
 :func:`make_pose_demos`, :func:`make_point_cloud`) are the package's own data and
 need no download; the loaders read users' files in the PbDlib/LASA MAT-file, CSV,
-pose-table and point-cloud (text, ASCII PCD) formats.
+pose-table and point-cloud (text, PCD and PLY; extra ``io`` for the last two)
+formats.
 """
 
 from .._lazy import attach

@@ -22,6 +22,7 @@ from scipy.io import loadmat
 from scipy.io.matlab import MatReadError, mat_struct
 
 from ..utils import Interval, validate_params
+from ._cloud_files import checked_points, read_pcd, read_ply
 
 # Sampling period of the PbDlib 2Dletters files, which store no time.
 _DEFAULT_DT = 0.01
@@ -448,105 +449,27 @@ def _load_text_array(source, path):
     return data
 
 
-def _pcd_header(raw, path):
-    """Parse the header of a PCD file.
-
-    Parameters
-    ----------
-    raw : bytes
-        The whole file.
-    path : pathlib.Path
-        Name used in error messages.
-
-    Returns
-    -------
-    header : dict of str to list of str
-        Upper-case keywords (FIELDS, COUNT, POINTS, DATA, ...) and their values.
-    body_start : int
-        Byte offset of the first data line.
-    """
-    header, offset = {}, 0
-    while offset < len(raw):
-        end = raw.find(b"\n", offset)
-        end = len(raw) if end < 0 else end
-        line = raw[offset:end].decode("ascii", errors="replace").strip()
-        offset = end + 1
-        if not line or line.startswith("#"):
-            continue
-        key, *values = line.split()
-        header[key.upper()] = values
-        if key.upper() == "DATA":
-            return header, offset
-    raise ValueError(f"{path}: PCD header has no DATA line.")
-
-
-def _read_pcd(path):
-    """Read the x, y (and z) columns of an ASCII PCD file.
-
-    Parameters
-    ----------
-    path : pathlib.Path
-        PCD file (versions 0.5 to 0.7) with ``DATA ascii``.
-
-    Returns
-    -------
-    points : ndarray of shape (n_points, 2) or (n_points, 3)
-    """
-    raw = path.read_bytes()
-    header, body_start = _pcd_header(raw, path)
-    data_kind = header["DATA"][0].lower() if header["DATA"] else ""
-    if data_kind != "ascii":
-        raise ValueError(
-            f"{path}: PCD 'DATA {data_kind}' is not supported: only DATA ascii is "
-            "supported."
-        )
-    fields = [f.lower() for f in header.get("FIELDS", [])]
-    if "x" not in fields or "y" not in fields:
-        raise ValueError(f"{path}: PCD FIELDS {fields} must contain x and y.")
-    try:
-        counts = [int(c) for c in header.get("COUNT", ["1"] * len(fields))]
-        if "POINTS" in header:
-            n_points = int(header["POINTS"][0])
-        else:
-            n_points = int(header["WIDTH"][0]) * int(header["HEIGHT"][0])
-    except (KeyError, IndexError, ValueError) as exc:
-        raise ValueError(
-            f"{path}: malformed PCD header (COUNT, POINTS or WIDTH/HEIGHT)."
-        ) from exc
-    if len(counts) != len(fields):
-        raise ValueError(f"{path}: PCD COUNT {counts} does not match FIELDS {fields}.")
-
-    body = raw[body_start:].decode("ascii", errors="replace").splitlines()
-    data = _load_text_array(body, path)
-    if data.shape[1] != sum(counts):
-        raise ValueError(
-            f"{path}: PCD data has {data.shape[1]} columns, header declares "
-            f"{sum(counts)}."
-        )
-    if data.shape[0] != n_points:
-        raise ValueError(
-            f"{path}: PCD data has {data.shape[0]} points, header declares {n_points}."
-        )
-    # A field with COUNT > 1 spans several columns: locate x, y, z by offsets.
-    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    axes = [a for a in ("x", "y", "z") if a in fields]
-    return data[:, [starts[fields.index(a)] for a in axes]]
-
-
 @validate_params(
     {"path": [str, os.PathLike]},
     prefer_skip_nested_validation=True,
 )
 def load_point_cloud(path):
-    """Load a 2-D or 3-D point cloud from a text or ASCII PCD file.
+    """Load a 2-D or 3-D point cloud from a PCD, PLY or text file.
 
-    Two formats are understood:
+    Three formats are understood, by the file's extension:
 
-    - ``.pcd``: Point Cloud Data with ``DATA ascii``. ``FIELDS`` must contain
-      ``x`` and ``y`` (``z`` optional, other fields ignored) and the number of
-      data rows must equal ``POINTS`` (or ``WIDTH * HEIGHT``).
+    - ``.pcd``: Point Cloud Data (the Point Cloud Library's format), ``DATA
+      ascii``, ``binary`` or ``binary_compressed``, read by ``pypcd4`` (extra
+      ``io``). ``FIELDS`` must contain ``x`` and ``y`` (``z`` optional, other
+      fields ignored) and the data must hold the ``POINTS`` of the header.
+    - ``.ply``: the vertices of a PLY file (ASCII or binary), read by ``plyfile``
+      (extra ``io``); the vertex element must have ``x`` and ``y`` properties
+      (``z`` optional, others ignored).
     - any other extension: whitespace-separated text, one point per line with 2
       or 3 columns; lines or line ends starting with ``#`` are comments.
+
+    A file from another program is not trusted: only numbers are parsed (nothing
+    in it is run), and it must hold finite coordinates and at least one point.
 
     Parameters
     ----------
@@ -564,10 +487,13 @@ def load_point_cloud(path):
     ------
     FileNotFoundError
         If the file is found neither as given nor in ``$T2FMP_DATA_DIR``.
+    ImportError
+        If a PCD or PLY file is read without the extra ``io``.
     ValueError
-        If the file is malformed: ragged or non-numeric rows, a column count other
-        than 2 or 3, no points, non-finite coordinates, a binary PCD, a PCD header
-        without x/y fields or with a wrong point count.
+        If the file is malformed: unreadable by its reader, ragged or non-numeric
+        rows, a column count other than 2 or 3, no points, non-finite
+        coordinates, no x and y fields, a PCD whose data does not hold the points
+        its header declares. The message names the file.
 
     See Also
     --------
@@ -584,13 +510,9 @@ def load_point_cloud(path):
     (4, 2)
     """
     path = _resolve(path, "point-cloud")
-    if path.suffix.lower() == ".pcd":
-        points = _read_pcd(path)
-    else:
-        points = _load_text_array(path, path)
-        if points.shape[1] not in (2, 3):
-            raise ValueError(
-                f"{path}: points must have 2 or 3 columns, got {points.shape[1]}."
-            )
-    _check_finite(points, "the point coordinates", path)
-    return np.ascontiguousarray(points, dtype=np.float64)
+    suffix = path.suffix.lower()
+    if suffix == ".pcd":
+        return read_pcd(path)
+    if suffix == ".ply":
+        return read_ply(path)
+    return checked_points(_load_text_array(path, path), path)

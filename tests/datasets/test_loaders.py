@@ -397,51 +397,165 @@ def _pcd(fields, counts, rows, data="ascii", points=None):
 
 
 def test_ascii_pcd_picks_x_y_z_among_other_fields(tmp_path):
+    pytest.importorskip("pypcd4")
     rng = np.random.RandomState(0)
     # Fields: rgb, a 3-valued normal, then z x y: columns 0, 1-3, 4, 5, 6.
     table = rng.standard_normal((7, 7)).round(6)
     path = tmp_path / "cloud.pcd"
     path.write_text(_pcd(["rgb", "normal", "z", "x", "y"], [1, 3, 1, 1, 1], table))
-    np.testing.assert_array_equal(load_point_cloud(path), table[:, [5, 6, 4]])
+    # SIZE 4: the file's values are float32.
+    expected = table.astype(np.float32).astype(np.float64)
+    np.testing.assert_array_equal(load_point_cloud(path), expected[:, [5, 6, 4]])
     path.write_text(_pcd(["x", "y"], [1, 1], table[:, :2]))
-    np.testing.assert_array_equal(load_point_cloud(path), table[:, :2])
+    np.testing.assert_array_equal(load_point_cloud(path), expected[:, :2])
+
+
+@pytest.mark.parametrize("encoding", ["ascii", "binary", "binary_compressed"])
+def test_pcd_in_every_encoding_round_trips(tmp_path, encoding):
+    pypcd4 = pytest.importorskip("pypcd4")
+    rng = np.random.RandomState(1)
+    points = rng.uniform(-1, 1, (50, 4)).astype(np.float32)  # x y z intensity
+    path = tmp_path / f"{encoding}.pcd"
+    cloud = pypcd4.PointCloud.from_xyzi_points(points)
+    cloud.save(path, encoding=pypcd4.Encoding(encoding))
+    loaded = load_point_cloud(path)
+    assert loaded.dtype == np.float64
+    np.testing.assert_array_equal(loaded, points[:, :3])
 
 
 @pytest.mark.parametrize(
     ("text", "message"),
     [
-        (
-            _pcd(["x", "y", "z"], [1, 1, 1], [[0, 0, 0]], data="binary"),
-            "only DATA ascii",
-        ),
-        (_pcd(["x", "y", "z"], [1, 1, 1], [[0, 0, 0]], points=2), "header declares 2"),
-        (_pcd(["x", "y", "z"], [1, 1, 1], [[0, 0, 0], [0, 0]]), "malformed point data"),
-        (_pcd(["x", "y", "z"], [1, 1, 1], [[0, 0, 0, 0]]), "header declares 3"),
-        (_pcd(["u", "v"], [1, 1], [[0, 0]]), "must contain x and y"),
-        (_pcd(["x", "y"], [1, 1, 1], [[0, 0]]), "does not match FIELDS"),
+        (_pcd(["x", "y", "z"], [1, 1, 1], [[0, 0, 0]], points=2), "declares 2 points"),
+        (_pcd(["x", "y", "z"], [1, 1, 1], [[0, 0, 0], [0, 0]]), "not a readable PCD"),
+        (_pcd(["x", "y", "z"], [1, 1, 1], [[0, 0, 0, 0]]), "not a readable PCD"),
+        (_pcd(["u", "v"], [1, 1], [[0, 0]]), "no x and y fields"),
+        (_pcd(["x", "y"], [1, 1, 1], [[0, 0]]), "differ in length"),
         (_pcd(["x", "y"], [1, 1], [[0, "nan"]]), "non-finite"),
+        (_pcd(["x", "y"], [1, 1], []), "no points"),
+        (
+            _pcd(["x", "y"], [1, 1], [[0, 0]]).replace("TYPE F F", "TYPE X F"),
+            "not a readable PCD",
+        ),
         (
             _pcd(["x", "y"], [1, 1], [[0, 0]]).replace("DATA ascii\n", ""),
-            "no DATA line",
+            "not a readable PCD",
         ),
         (
             _pcd(["x", "y"], [1, 1], [[0, 0]]).replace("POINTS 1", "POINTS one"),
-            "malformed PCD header",
+            "not a readable PCD",
         ),
+        ("", "not a readable PCD"),
+        ("print('a file is data, never code')\n", "not a readable PCD"),
     ],
 )
 def test_malformed_pcd_raises(tmp_path, text, message):
+    pytest.importorskip("pypcd4")
     path = tmp_path / "bad.pcd"
+    path.write_text(text)
+    with pytest.raises(ValueError, match=message) as error:
+        load_point_cloud(path)
+    assert str(path) in str(error.value)
+
+
+@pytest.mark.parametrize(("n_floats", "message"), [(3, "declares 2"), (5, "readable")])
+def test_truncated_binary_pcd_is_rejected(tmp_path, n_floats, message):
+    pytest.importorskip("pypcd4")
+    path = tmp_path / "binary.pcd"
+    head = _pcd(["x", "y", "z"], [1, 1, 1], [], data="binary", points=2)
+    path.write_bytes(head.encode() + np.arange(n_floats, dtype=np.float32).tobytes())
+    with pytest.raises(ValueError, match=message):
+        load_point_cloud(path)
+    path.write_bytes(head.encode() + np.arange(6, dtype=np.float32).tobytes())
+    np.testing.assert_array_equal(load_point_cloud(path), [[0, 1, 2], [3, 4, 5]])
+
+
+def _ply(vertex, text=True, element="vertex"):
+    from plyfile import PlyData, PlyElement
+
+    return PlyData([PlyElement.describe(vertex, element)], text=text)
+
+
+@pytest.mark.parametrize("text", [True, False], ids=["ascii", "binary"])
+def test_ply_vertices_are_read(tmp_path, text):
+    pytest.importorskip("plyfile")
+    vertex = np.array(
+        [(0.5, 1.0, 2.0, 7), (3.0, 4.0, 5.5, 8)],
+        dtype=[("x", "f4"), ("z", "f4"), ("y", "f4"), ("red", "u1")],
+    )
+    path = tmp_path / "cloud.ply"
+    _ply(vertex, text).write(str(path))
+    np.testing.assert_array_equal(
+        load_point_cloud(path), [[0.5, 2.0, 1.0], [3.0, 5.5, 4.0]]
+    )
+    planar = np.array([(0.0, 1.0), (2.0, 3.0)], dtype=[("x", "f8"), ("y", "f8")])
+    _ply(planar, text).write(str(path))
+    np.testing.assert_array_equal(load_point_cloud(path), [[0.0, 1.0], [2.0, 3.0]])
+
+
+_PLY_HEAD = "ply\nformat ascii 1.0\nelement vertex {n}\n{properties}end_header\n"
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("not a ply file\n", "not a readable PLY"),
+        (
+            _PLY_HEAD.format(n=2, properties="property float x\nproperty float y\n")
+            + "0 1\n",
+            "not a readable PLY",
+        ),
+        (
+            _PLY_HEAD.format(n=1, properties="property float a\nproperty float b\n")
+            + "0 1\n",
+            "no x and y",
+        ),
+        (
+            _PLY_HEAD.format(
+                n=1, properties="property list uchar float x\nproperty float y\n"
+            )
+            + "2 0 1 1\n",
+            "lists",
+        ),
+        (
+            _PLY_HEAD.format(n=1, properties="property float x\nproperty float y\n")
+            + "nan 1\n",
+            "non-finite",
+        ),
+        (
+            _PLY_HEAD.format(n=0, properties="property float x\nproperty float y\n"),
+            "no points",
+        ),
+        (_PLY_HEAD.format(n=1, properties="property float x\n") + "0\n", "no x and y"),
+    ],
+)
+def test_malformed_ply_raises(tmp_path, text, message):
+    pytest.importorskip("plyfile")
+    path = tmp_path / "bad.ply"
     path.write_text(text)
     with pytest.raises(ValueError, match=message):
         load_point_cloud(path)
 
 
-def test_binary_pcd_body_is_rejected_without_decoding(tmp_path):
-    path = tmp_path / "binary.pcd"
-    head = _pcd(["x", "y", "z"], [1, 1, 1], [], data="binary", points=2)
-    path.write_bytes(head.encode() + np.arange(6, dtype=np.float32).tobytes())
-    with pytest.raises(ValueError, match="only DATA ascii is supported"):
+def test_ply_without_vertices_is_rejected(tmp_path):
+    pytest.importorskip("plyfile")
+    path = tmp_path / "faces.ply"
+    faces = np.array([(0.0, 1.0)], dtype=[("x", "f8"), ("y", "f8")])
+    _ply(faces, element="face").write(str(path))
+    with pytest.raises(ValueError, match="no 'vertex' element"):
+        load_point_cloud(path)
+
+
+@pytest.mark.parametrize(
+    ("suffix", "module"), [(".pcd", "pypcd4"), (".ply", "plyfile")]
+)
+def test_missing_reader_names_the_io_extra(tmp_path, monkeypatch, suffix, module):
+    import sys
+
+    monkeypatch.setitem(sys.modules, module, None)  # import fails
+    path = tmp_path / f"cloud{suffix}"
+    path.write_text("0 0\n")
+    with pytest.raises(ImportError, match=r"t2fmp-sklearn\[io\]"):
         load_point_cloud(path)
 
 
@@ -470,10 +584,13 @@ def test_missing_point_cloud_file(tmp_path):
 
 
 def test_real_bunny_pcd(data_file):
-    path = data_file("pointclouds-probreg/bunny.pcd")
+    pytest.importorskip("pypcd4")
+    path = data_file("pointclouds-probreg/bunny.pcd")  # VERSION .5, DATA ascii
     points = load_point_cloud(path)
     assert points.shape == (397, 3)
-    np.testing.assert_array_equal(points, np.loadtxt(path, skiprows=10))
+    # SIZE 4 TYPE F: the file's values are float32.
+    expected = np.loadtxt(path, skiprows=10).astype(np.float32)
+    np.testing.assert_array_equal(points, expected)
 
 
 @pytest.mark.parametrize(
