@@ -96,7 +96,7 @@ def _content(estimator):
     )
 
 
-def export_model(estimator, path):
+def export_model(estimator, path, *, metadata=None):
     """Write a fitted estimator to a versioned, pickle-free model file.
 
     The file is a NumPy ``.npz`` archive of numeric arrays and a JSON header
@@ -114,15 +114,24 @@ def export_model(estimator, path):
         :class:`~t2fmp_sklearn.baselines.GMRRegressor`.
     path : str or path-like or file object
         Where to write; ``numpy.savez`` adds ``.npz`` to a name without it.
+    metadata : dict or None, default=None
+        JSON-serialisable entries about the model (column names, units, the
+        input range), stored in the header under ``"metadata"`` and read back as
+        ``load_evaluator(path).header["metadata"]``; the evaluation ignores them.
 
     Raises
     ------
     TypeError
-        If ``estimator`` is none of these.
+        If ``estimator`` is none of these, or ``metadata`` is not a dict of
+        JSON-serialisable values.
     sklearn.exceptions.NotFittedError
         If it is not fitted.
     """
     header, arrays = _content(estimator)
+    if metadata is not None:
+        if not isinstance(metadata, dict):
+            raise TypeError(f"metadata must be a dict, got {type(metadata).__name__}.")
+        header["metadata"] = metadata  # serialised (or refused) with the header
     header["estimator"] = type(estimator).__name__
     header["package_version"] = __version__
     write_model_file(path, header, {k: np.asarray(v) for k, v in arrays.items()})
