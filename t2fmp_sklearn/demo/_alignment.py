@@ -10,6 +10,8 @@ from ..baselines import GMRRegressor
 from ..datasets import make_letter_demos, make_retimed_demos
 from ..fuzzy import Type2FuzzyRegressor
 from ..metrics import demonstration_mean, refinement_test, shape_error
+from ..plotting import TrajectoryDisplay
+from ._context import POSITION_UNIT
 
 #: Demonstrations learnt, and held out for the mean path the shapes are scored on.
 _N_TRAIN, _N_HELD_OUT = 8, 4
@@ -57,12 +59,13 @@ def alignment_section(context):
     held = g_sync >= _N_TRAIN
     mean_path = demonstration_mean(y_sync[held], g_sync[held])
     train = groups < _N_TRAIN
-    rows, paths = {}, {}
+    rows, paths, grids = {}, {}, {}
     for name, (model, inputs) in _fits(
         context, X[train], y[train], groups[train]
     ).items():
         start, stop = float(inputs.min()), float(inputs.max())
-        paths[name] = model.predict(np.linspace(start, stop, 400)[:, None])
+        grids[name] = np.linspace(start, stop, 400)[:, None]
+        paths[name] = model.predict(grids[name])
         refined = refinement_test(model.predict, start, stop, n_points=1000)
         rows[name] = {
             "duration [s]": stop - start,
@@ -87,13 +90,17 @@ def alignment_section(context):
     )
 
     def draw(plt):
-        fig, ax = plt.subplots(figsize=(6, 6))
-        for h in range(_N_TRAIN):
-            ax.plot(*y[groups == h].T, color="0.8", lw=0.8)
-        for name in ("GMR, raw time", "T2FMP, time_alignment='dtw'"):
-            ax.plot(*paths[name].T, lw=2, label=name)
-        ax.set(aspect="equal", title="Re-timed demonstrations")
-        ax.legend(loc="lower left", fontsize=8)
+        fig, ax = plt.subplots(figsize=(7.5, 6), layout="constrained")
+        demonstrations = [(X[groups == h], y[groups == h]) for h in range(_N_TRAIN)]
+        for k, name in enumerate(("GMR, raw time", "T2FMP, time_alignment='dtw'")):
+            TrajectoryDisplay(
+                inputs=grids[name],
+                trajectory=paths[name],
+                demonstrations=demonstrations if k == 0 else None,
+                output_unit=POSITION_UNIT,
+                estimator_name=name,
+            ).plot(ax, line_kwargs={"color": f"C{k}"})
+        ax.set_title("Re-timed demonstrations")
         return fig
 
     context.figure("alignment", draw)

@@ -5,6 +5,11 @@ from pathlib import Path
 
 import numpy as np
 
+#: The demo's letters have no physical size: their positions are in arbitrary
+#: units, their time in seconds (the figures' axis labels).
+POSITION_UNIT = "a.u."
+TIME_UNIT = "s"
+
 
 def speed(estimator, t):
     """Speed ``‖dξ/dt‖`` of a fitted trajectory estimator along the inputs ``t``.

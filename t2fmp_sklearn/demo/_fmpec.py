@@ -4,8 +4,9 @@ Each section is a function ``section(context) -> (title, table, notes)`` as in
 :mod:`t2fmp_sklearn.demo`: it fits on embedded data (the demo letter, an obstacle
 cloud placed across it), regulates the trajectory with the minimal regulation
 (with and without Step D) and with the paper's Step C, and draws a figure like
-Fig. 13 of [1] through ``context.figure``: every trajectory over the cloud, with
-its segments that collide or are not certified free marked.
+Fig. 13 of [1] through ``context.figure``: an environment display per trajectory,
+the cloud with its boundary ``Γ = 1`` (on slices in 3-D) and the trajectory, its
+segments that collide or are not certified free marked.
 
 References
 ----------
@@ -22,6 +23,8 @@ import pandas as pd
 from ..datasets import make_letter_demos, make_point_cloud
 from ..environment import FMPEC, FREE_MARGIN, EnvironmentClassifier, regulation_report
 from ..fuzzy import Type2FuzzyRegressor
+from ..plotting import EnvironmentDisplay
+from ._context import POSITION_UNIT
 
 #: Rows of the section tables: FMPEC parameters and the colour of the trajectory.
 _VARIANTS = {
@@ -154,20 +157,46 @@ def _notes(context, table, messages, what):
     )
 
 
-def _mark_collisions(ax, path, segment_scores, project=None):
-    """The segments of a path that collide or have no certificate, in magenta."""
-    project = (lambda points: points.T) if project is None else project
-    label = "colliding or not certified"
-    for k in np.flatnonzero(segment_scores < 1.0):
-        ax.plot(*project(path[k : k + 2]), color="m", lw=4, label=label, zorder=4)
-        label = None
-
-
-def _legend(ax):
-    """A legend with one entry per label."""
-    handles, labels = ax.get_legend_handles_labels()
-    unique = dict(zip(labels, handles, strict=True))
-    ax.legend(unique.values(), unique.keys(), loc="best", fontsize=7)
+def _scenes(plt, env, cloud, paths, table, projection=None):
+    """The four trajectories over the cloud, on a 2 x 2 grid of environment
+    displays (the boundary Γ = 1 evaluated once, for the first)."""
+    fig, axes = plt.subplots(
+        2,
+        2,
+        figsize=(13, 10),
+        layout="constrained",
+        subplot_kw={"projection": projection},
+    )
+    learnt, learnt_scores = paths["original T2FMP"]
+    first = EnvironmentDisplay.from_estimator(
+        env,
+        cloud,
+        path=learnt,
+        segment_scores=learnt_scores,
+        certified=True,
+        name="original T2FMP",
+        ax=axes.flat[0],
+        output_unit=POSITION_UNIT,
+        path_kwargs={"color": _VARIANTS["original T2FMP"][1]},
+    )
+    variants = list(_VARIANTS.items())
+    for ax, (name, (_, colour)) in zip(axes.flat[1:], variants[1:], strict=True):
+        path, segment_scores = paths[name]
+        EnvironmentDisplay(
+            cloud=cloud,
+            grid=first.grid,
+            gamma=first.gamma,
+            path=path,
+            segment_scores=segment_scores,
+            certified=True,
+            reference_path=learnt,
+            output_unit=POSITION_UNIT,
+            estimator_name=name,
+        ).plot(ax, path_kwargs={"color": colour})
+    for ax, (name, _) in zip(axes.flat, variants, strict=True):
+        certified = table.loc[name, "certified min Γ"]
+        ax.set_title(f"{name}: certified min Γ = {certified:.2f}", fontsize=10)
+    return fig, axes
 
 
 def fmpec_2d_section(context):
@@ -176,30 +205,7 @@ def fmpec_2d_section(context):
     env, paths, table, messages = _regulate(context, X, y, groups, cloud, clean)
 
     def draw(plt):
-        low = np.minimum(cloud.min(axis=0), y.min(axis=0)) - 0.2
-        high = np.maximum(cloud.max(axis=0), y.max(axis=0)) + 0.2
-        grid = np.meshgrid(
-            np.linspace(low[0], high[0], 200), np.linspace(low[1], high[1], 200)
-        )
-        score = env.score_samples(np.c_[grid[0].ravel(), grid[1].ravel()])
-        fig, axes = plt.subplots(1, 4, figsize=(17, 4.8), sharex=True, sharey=True)
-        learnt = paths["original T2FMP"][0]
-        for ax, (name, (_, colour)) in zip(axes, _VARIANTS.items(), strict=True):
-            ax.scatter(*cloud.T, s=1, c="c", label="point cloud")
-            ax.contour(*grid, score.reshape(grid[0].shape), [1.0], colors="k")
-            ax.plot([], [], "k-", lw=1, label="Γ = 1 (boundary)")
-            path, segment_scores = paths[name]
-            if name != "original T2FMP":
-                ax.plot(*learnt.T, "--", color="0.5", lw=1, label="learnt T2FMP")
-            ax.plot(*path.T, color=colour, lw=2, label=name)
-            _mark_collisions(ax, path, segment_scores)
-            ax.plot(*path[0], "go", ms=8, label="start (origin, anchor)")
-            certified = table.loc[name, "certified min Γ"]
-            ax.set(aspect="equal", xlabel="x", ylabel="y")
-            ax.set_title(f"{name}\ncertified min Γ = {certified:.2f}", fontsize=9)
-            _legend(ax)
-        fig.tight_layout()
-        return fig
+        return _scenes(plt, env, cloud, paths, table)[0]
 
     context.figure("fmpec_2d", draw)
     notes = _notes(context, table, messages, "a thick C with 10 % outliers")
@@ -212,28 +218,9 @@ def fmpec_3d_section(context):
     env, paths, table, messages = _regulate(context, X, y, groups, cloud, clean)
 
     def draw(plt):
-        points = np.vstack([cloud, *(path for path, _ in paths.values())])
-        low, high = points.min(axis=0), points.max(axis=0)
-        learnt = paths["original T2FMP"][0]
-        fig = plt.figure(figsize=(17, 4.8))
-        for i, (name, (_, colour)) in enumerate(_VARIANTS.items()):
-            ax = fig.add_subplot(1, 4, i + 1, projection="3d")
-            ax.scatter(*cloud[::4].T, s=1, c="c", label="point cloud")
-            path, segment_scores = paths[name]
-            if name != "original T2FMP":
-                ax.plot(*learnt.T, "--", color="0.5", lw=1, label="learnt T2FMP")
-            ax.plot(*path.T, color=colour, lw=2, label=name)
-            _mark_collisions(ax, path, segment_scores)
-            ax.plot(*path[0][:, None], "go", ms=6, label="start (origin, anchor)")
-            certified = table.loc[name, "certified min Γ"]
-            ax.set_title(f"{name}\ncertified min Γ = {certified:.2f}", fontsize=9)
-            ax.set(xlabel="x", ylabel="y", zlabel="z")
-            ax.set(xlim=(low[0], high[0]), ylim=(low[1], high[1]))
-            ax.set(zlim=(low[2], high[2]))
-            ax.set_box_aspect(high - low)
+        fig, axes = _scenes(plt, env, cloud, paths, table, projection="3d")
+        for ax in axes.flat:
             ax.view_init(elev=35, azim=-60)
-            _legend(ax)
-        fig.tight_layout()
         return fig
 
     context.figure("fmpec_3d", draw)

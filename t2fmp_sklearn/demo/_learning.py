@@ -17,7 +17,8 @@ from ..metrics import (
     smoothness,
     trajectory_error,
 )
-from ._context import speed
+from ..plotting import TrajectoryDisplay, VelocityProfileDisplay
+from ._context import POSITION_UNIT, TIME_UNIT
 
 #: The configurations of the reproduction section: the defaults, the type-1 model
 #: (crisp memberships and coefficients), and the paper's printed identification.
@@ -68,12 +69,26 @@ def clustering_section(context):
     )
 
     def draw(plt):
-        fig, ax = plt.subplots(figsize=(7, 4))
-        ax.scatter(data[:, 0], data[:, 1], c=gk.labels_, s=3, cmap="tab10")
+        fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
+        ax.scatter(
+            data[:, 0],
+            data[:, 1],
+            c=gk.labels_,
+            s=3,
+            cmap="tab10",
+            label="samples (colour: cluster)",
+        )
+        label = "2σ ellipse of a cluster"
         for center, cov in zip(gk.cluster_centers_, gk.covariances_, strict=True):
-            ax.plot(*_ellipse(center, cov).T, "k-", lw=1)
-        ax.plot(*gk.cluster_centers_.T, "k*", ms=10)
-        ax.set(xlabel="t [s]", ylabel="x", title="G-K clusters of (t, x)")
+            ax.plot(*_ellipse(center, cov).T, "k-", lw=1, label=label)
+            label = None
+        ax.plot(*gk.cluster_centers_.T, "k*", ms=10, ls="none", label="centres")
+        ax.set(
+            xlabel=f"t [{TIME_UNIT}]",
+            ylabel=f"x [{POSITION_UNIT}]",
+            title="G-K clusters of (t, x)",
+        )
+        ax.legend(loc="upper left", bbox_to_anchor=(1.04, 1.0), fontsize="small")
         return fig
 
     context.figure("clustering", draw)
@@ -129,49 +144,48 @@ def reproduction_section(context):
     )
 
     def draw(plt):
-        model = fitted["T2FMP"]
-        mean, std = model.predict(t, return_std=True)
-        fig, axes = plt.subplots(1, 4, figsize=(17, 3.8))
-        for h in np.unique(groups):
-            demo = y[groups == h]
-            axes[0].plot(demo[:, 0], demo[:, 1], color="0.75", lw=0.8)
-            for r in range(2):
-                axes[r + 1].plot(t[:, 0], demo[:, r], color="0.75", lw=0.8)
-        axes[0].plot(mean[:, 0], mean[:, 1], "r-", lw=2, label="T2FMP")
-        axes[0].set(title=f"letter {context.letter}", xlabel="x", ylabel="y")
-        axes[0].legend(loc="best")
-        for r, label in enumerate("xy"):
-            ax = axes[r + 1]
-            ax.fill_between(
-                t[:, 0],
-                mean[:, r] - 2 * std[:, r],
-                mean[:, r] + 2 * std[:, r],
-                color="g",
-                alpha=0.25,
-                label="±2 std, Eq. (19)",
-            )
-            ax.plot(t[:, 0], mean[:, r], "r-", lw=2)
-            ax.set(xlabel="t [s]", ylabel=label)
-        axes[1].legend(loc="best")
+        units = {"output_unit": POSITION_UNIT, "input_unit": TIME_UNIT}
+        fig = plt.figure(figsize=(17, 5), layout="constrained")
+        path, outputs, profile = fig.subfigures(1, 3, width_ratios=[1.2, 1, 1])
+        display = TrajectoryDisplay.from_estimator(
+            fitted["T2FMP"],
+            X,
+            y,
+            groups=groups,
+            inputs=t,
+            name="T2FMP",
+            ax=path.subplots(),
+            **units,
+        )
+        display.ax_.set_title(f"letter {context.letter}")
+        TrajectoryDisplay.from_estimator(
+            fitted["T2FMP"],
+            X,
+            y,
+            groups=groups,
+            inputs=t,
+            name="T2FMP",
+            kind="time",
+            ax=outputs.subplots(2, 1, sharex=True),
+            **units,
+        ).ax_[0].set_title("outputs and their band")
         dense = np.linspace(t.min(), t.max(), 2000)[:, None]
-        for name, style in (
+        axes = profile.subplots(2, 1, sharex=True)
+        for name, colour in (
             ("T2FMP (paper-exact)", "0.6"),
-            ("GMR", "b"),
-            ("T2FMP", "r"),
+            ("GMR", "tab:blue"),
+            ("T2FMP", "tab:red"),
         ):
-            axes[3].plot(
-                dense[:, 0],
-                speed(fitted[name], dense),
-                color=style,
-                lw=1.2,
-                label=name,
+            VelocityProfileDisplay.from_estimator(
+                fitted[name],
+                dense,
+                name=name,
+                ax=axes,
+                line_kwargs={"color": colour, "lw": 1.2},
+                **units,
             )
-        axes[3].set(xlabel="t [s]", ylabel="speed ‖dξ/dt‖", title="velocity profile")
-        axes[3].legend(loc="best", fontsize=8)
-        fig.tight_layout()
+        axes[0].set_title("velocity profile")
         return fig
 
     context.figure("reproduction", draw)
     return "T2FMP reproduction of letter demonstrations", table, notes
-
-

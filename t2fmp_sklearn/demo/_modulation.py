@@ -16,8 +16,9 @@ from sklearn.frozen import FrozenEstimator
 from ..datasets import make_letter_demos
 from ..fuzzy import Type2FuzzyRegressor
 from ..metrics import modulation_error, refinement_test, smoothness
+from ..plotting import TrajectoryDisplay, VelocityProfileDisplay
 from ..primitives import TrajectoryModulator, TrajectorySuperposition
-from ._context import speed
+from ._context import POSITION_UNIT, TIME_UNIT, speed
 
 # Via-points at these fractions of the duration, off the learned trajectory by
 # _OFFSET of the letter's extent along its normal, on alternating sides.
@@ -26,6 +27,8 @@ _SIGNS = (1.0, -1.0, 1.0)
 _OFFSET = 0.1
 # Samples of the velocity profiles.
 _N_PROFILE = 1000
+# Units of the figures' axes.
+_UNITS = {"output_unit": POSITION_UNIT, "input_unit": TIME_UNIT}
 
 
 def _learned(context):
@@ -110,29 +113,37 @@ def modulation_section(context):
         f"{_smoothness_notes(learned_modulator, modulator, times)}."
     )
     profile = np.linspace(times.min(), times.max(), _N_PROFILE)[:, None]
-    speeds = [speed(learned_modulator, profile), speed(modulator, profile)]
 
     def draw(plt):
-        fig, axes = plt.subplots(1, 4, figsize=(16, 3.8))
-        axes[0].plot(*learned.T, "k:", label="learned oξ")
-        axes[0].plot(*modulated.T, "r-", label="modulated mξ")
-        axes[0].plot(*via_outputs.T, "bo", mfc="none", label="via-points")
-        axes[0].set(xlabel="x", ylabel="y", title="Modulation (Fig. 8)")
-        axes[0].set_aspect("equal", adjustable="datalim")
-        axes[0].legend(fontsize=8)
-        for k, name in enumerate("xy"):
-            ax = axes[k + 1]
-            ax.plot(times[:, 0], learned[:, k], "k:")
-            ax.plot(times[:, 0], modulated[:, k], "r-")
-            ax.plot(via_inputs[:, 0], via_outputs[:, k], "bo", mfc="none")
-            ax.set(xlabel="t [s]", ylabel=name)
-        axes[3].plot(profile[:, 0], speeds[0], "k:", label="learned")
-        axes[3].plot(profile[:, 0], speeds[1], "r-", label="modulated")
-        for t in via_inputs[:, 0]:
-            axes[3].axvline(t, color="b", lw=0.5)
-        axes[3].set(xlabel="t [s]", ylabel="speed ‖dξ/dt‖", title="Velocity profile")
-        axes[3].legend(fontsize=8)
-        fig.tight_layout()
+        fig = plt.figure(figsize=(17, 5), layout="constrained")
+        path, outputs, velocity = fig.subfigures(1, 3, width_ratios=[1.2, 1, 1])
+        path_ax = path.subplots()
+        output_axes = outputs.subplots(2, 1, sharex=True)
+        velocity_axes = velocity.subplots(2, 1, sharex=True)
+        via = (via_inputs, via_outputs)
+        for trajectory, estimator, name, style in (
+            (learned, learned_modulator, "learnt", {"color": "k", "ls": ":"}),
+            (modulated, modulator, "modulated", {"color": "tab:red"}),
+        ):
+            display = TrajectoryDisplay(
+                inputs=times,
+                trajectory=trajectory,
+                via_points=via if estimator is modulator else None,
+                estimator_name=name,
+                **_UNITS,
+            )
+            display.plot(path_ax, line_kwargs=style)
+            display.plot(output_axes, kind="time", line_kwargs=style)
+            VelocityProfileDisplay.from_estimator(
+                estimator,
+                profile,
+                name=name,
+                ax=velocity_axes,
+                line_kwargs=style,
+                **_UNITS,
+            )
+        path_ax.set_title("Modulation through via-points (Fig. 8)")
+        velocity_axes[0].set_title("Velocity profile")
         return fig
 
     context.figure("modulation", draw)
@@ -180,31 +191,66 @@ def superposition_section(context):
     candidate_outputs = [c.predict(times) for _, c in candidates]
     memberships = superposition.candidate_memberships(times)
     profile = np.linspace(times.min(), times.max(), _N_PROFILE)[:, None]
-    speeds = [speed(c, profile) for _, c in candidates]
-    superposed_speed = speed(superposition, profile)
 
     def draw(plt):
-        fig, axes = plt.subplots(1, 4, figsize=(16, 3.8))
+        fig = plt.figure(figsize=(18, 5), layout="constrained")
+        panels = fig.subfigures(1, 4)
+        candidate_ax, superposed_ax = panels[0].subplots(), panels[1].subplots()
         for u, outputs in enumerate(candidate_outputs):
-            axes[0].plot(*outputs.T, ":", label=f"candidate {u}")
-            axes[0].plot(*keypoint_outputs[u], "o", mfc="none", color=f"C{u}")
-        axes[0].set(xlabel="x", ylabel="y", title="Candidates (Fig. 10, top)")
-        axes[1].plot(*superposed.T, "k-", label="superposed")
-        axes[1].plot(*keypoint_outputs.T, "ro", mfc="none", label="keypoints")
-        axes[1].set(xlabel="x", ylabel="y", title="Superposition (Fig. 10, bottom)")
-        for ax in axes[:2]:
-            ax.set_aspect("equal", adjustable="datalim")
-            ax.legend(fontsize=8)
+            TrajectoryDisplay(
+                inputs=times,
+                trajectory=outputs,
+                via_points=(keypoint_inputs[u : u + 1], keypoint_outputs[u : u + 1]),
+                estimator_name=f"candidate {u}",
+                **_UNITS,
+            ).plot(
+                candidate_ax,
+                via_label=f"keypoint {u}",
+                line_kwargs={"ls": ":", "color": f"C{u}"},
+                via_kwargs={"color": f"C{u}"},
+            )
+        candidate_ax.set_title("Candidates (Fig. 10, top)")
+        TrajectoryDisplay(
+            inputs=times,
+            trajectory=superposed,
+            via_points=(keypoint_inputs, keypoint_outputs),
+            estimator_name="superposed",
+            **_UNITS,
+        ).plot(
+            superposed_ax,
+            via_label="keypoints",
+            line_kwargs={"color": "k"},
+            via_kwargs={"color": "tab:red"},
+        )
+        superposed_ax.set_title("Superposition (Fig. 10, bottom)")
+        priority_ax = panels[2].subplots()
         for u in range(len(candidates)):
-            axes[2].plot(times[:, 0], memberships[:, u], label=f"candidate {u}")
-        axes[2].set(xlabel="t [s]", ylabel="priority μ_u (Eq. 24)")
-        axes[2].legend(fontsize=8)
-        for u, candidate_speed in enumerate(speeds):
-            axes[3].plot(profile[:, 0], candidate_speed, ":", color=f"C{u}")
-        axes[3].plot(profile[:, 0], superposed_speed, "k-", label="superposed")
-        axes[3].set(xlabel="t [s]", ylabel="speed ‖dξ/dt‖", title="Velocity profile")
-        axes[3].legend(fontsize=8)
-        fig.tight_layout()
+            priority_ax.plot(times[:, 0], memberships[:, u], label=f"candidate {u}")
+        priority_ax.set(
+            xlabel=f"t [{TIME_UNIT}]", ylabel="priority of the candidate (Eq. 24)"
+        )
+        priority_ax.legend(
+            loc="upper left", bbox_to_anchor=(1.04, 1.0), fontsize="small"
+        )
+        velocity_axes = panels[3].subplots(2, 1, sharex=True)
+        for u, (name, candidate) in enumerate(candidates):
+            VelocityProfileDisplay.from_estimator(
+                candidate,
+                profile,
+                name=name,
+                ax=velocity_axes,
+                line_kwargs={"ls": ":", "color": f"C{u}"},
+                **_UNITS,
+            )
+        VelocityProfileDisplay.from_estimator(
+            superposition,
+            profile,
+            name="superposed",
+            ax=velocity_axes,
+            line_kwargs={"color": "k"},
+            **_UNITS,
+        )
+        velocity_axes[0].set_title("Velocity profile")
         return fig
 
     context.figure("superposition", draw)

@@ -19,7 +19,9 @@ from ..datasets import make_pose_demos
 from ..fuzzy import Type2FuzzyRegressor
 from ..metrics import geodesic_angle
 from ..orientation import QuaternionTangentSpace
+from ..plotting import TrajectoryDisplay
 from ..primitives import TrajectoryModulator
+from ._context import POSITION_UNIT
 
 # Frames drawn along the path, and their length relative to the letter's extent.
 _N_FRAMES = 14
@@ -44,18 +46,37 @@ def _via_poses(learnt, times):
     return times[index], poses
 
 
-def _draw_frames(plt, paths, frames):
-    """The paths in 3-D, with the tool's x (red) and y (green) axes on the first."""
-    fig = plt.figure(figsize=(7, 6))
+def _draw_frames(plt, paths, frames, via):
+    """The paths in 3-D, the via-poses, and the tool's x (red) and y (green) axes
+    along the first path."""
+    fig = plt.figure(figsize=(8, 6), layout="constrained")
     ax = fig.add_subplot(projection="3d")
-    for label, path in paths.items():
-        ax.plot(*path[:, :3].T, label=label)
+    times, _ = via
+    for k, (label, path) in enumerate(paths.items()):
+        TrajectoryDisplay(
+            inputs=np.arange(len(path))[:, None],
+            trajectory=path[:, :3],
+            via_points=(times, via[1][:, :3]) if k == 0 else None,
+            output_unit=POSITION_UNIT,
+            estimator_name=label,
+        ).plot(
+            ax,
+            legend=False,
+            via_label="via-poses (positions)",
+            line_kwargs={"color": f"C{k}"},
+        )
     positions, rotations, length = frames
-    for axis, colour in ((0, "tab:red"), (1, "tab:green")):
+    for axis, colour, name in ((0, "tab:red", "x"), (1, "tab:green", "y")):
         directions = rotations.as_matrix()[:, :, axis] * length
-        ax.quiver(*positions.T, *directions.T, color=colour, linewidth=1.2)
-    ax.set_title("Learnt and modulated poses (tool x axis red, y axis green)")
-    ax.legend()
+        ax.quiver(
+            *positions.T,
+            *directions.T,
+            color=colour,
+            linewidth=1.2,
+            label=f"tool {name} axis",
+        )
+    ax.set_title("Learnt and modulated poses")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.04, 1.0), fontsize="small")
     return fig
 
 
@@ -101,7 +122,10 @@ def orientation_section(context):
     context.figure(
         "orientation_frames",
         lambda plt: _draw_frames(
-            plt, {"modulated": modulated, "learnt": learnt}, frames
+            plt,
+            {"modulated": modulated, "learnt": learnt},
+            frames,
+            (via_inputs, via_poses),
         ),
     )
     error = "orientation error (°)"

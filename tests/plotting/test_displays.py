@@ -168,9 +168,7 @@ def test_environment_boundary_is_the_level_one_of_score_samples(ring):
     display = EnvironmentDisplay.from_estimator(env, cloud, path=path, resolution=50)
     xs, ys = display.grid
     k, j = 10, 37
-    assert display.gamma[k, j] == pytest.approx(
-        env.score_samples([[xs[j], ys[k]]])[0]
-    )
+    assert display.gamma[k, j] == pytest.approx(env.score_samples([[xs[j], ys[k]]])[0])
     assert list(display.boundary_.levels) == [1.0]
     # The segments of the path with Γ < 1 at an end are marked, and only those.
     gamma = env.score_samples(path)
