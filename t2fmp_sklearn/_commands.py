@@ -220,8 +220,10 @@ def fit_command(args, stream):
         f"  demonstrations: {np.unique(groups).size}",
         f"  samples: {X.shape[0]} (inputs {', '.join(demos['inputs'])}; outputs "
         f"{', '.join(demos['outputs'])})",
-        f"  held-out error (leave one demonstration out): {error:.4g}{unit}",
-        f"  band coverage (held-out coordinates within ±{Z_95}σ): {coverage:.1%}",
+        "  held-out error (leave one demonstration out): "
+        + ("n/a (one demonstration)" if np.isnan(error) else f"{error:.4g}{unit}"),
+        f"  band coverage (held-out coordinates within ±{Z_95}σ): "
+        + ("n/a" if np.isnan(coverage) else f"{coverage:.1%}"),
     ]
     if X.shape[1] == 1:
         dense = np.linspace(axis.min(), axis.max(), N_DENSE)[:, np.newaxis]

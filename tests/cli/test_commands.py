@@ -569,3 +569,47 @@ def test_fit_reads_a_real_mat_file(data_file, tmp_path, capsys):
     content = load_model(tmp_path / "a.skops")
     assert content["output_columns"] == ["x", "y"]
     assert content["input_columns"] == ["t"] and content["input_units"] == ["s"]
+
+
+def test_fit_aligns_demonstrations_recorded_at_different_speeds(tmp_path, capsys):
+    pytest.importorskip("dtaidistance")
+    from t2fmp_sklearn.datasets import make_retimed_demos
+
+    X, y, groups = make_retimed_demos(
+        "G", 4, min_points=50, max_points=90, random_state=0
+    )
+    pd.DataFrame({"demo": groups, "t": X[:, 0], "x": y[:, 0], "y": y[:, 1]}).to_csv(
+        tmp_path / "retimed.csv", index=False
+    )
+    status, text = run(
+        [
+            "fit",
+            tmp_path / "retimed.csv",
+            "-o",
+            tmp_path / "dtw.skops",
+            "--clusters",
+            "6",
+            "--time-alignment",
+            "dtw",
+        ],
+        capsys,
+    )
+    assert status == 0
+    error = float(re.search(r"held-out error.*: (\S+)", text)[1])
+    coverage = float(re.search(r"band coverage.*: (\S+)%", text)[1]) / 100
+    assert np.isfinite(error) and 0.0 <= coverage <= 1.0
+    content = load_model(tmp_path / "dtw.skops")
+    model = content["estimator"]
+    reference = X[groups == model.alignment_reference_, 0]
+    assert content["input_range"] == [reference.min(), reference.max()]
+
+
+def test_fit_of_a_single_demonstration_has_no_held_out_scores(tmp_path, capsys):
+    pd.DataFrame(
+        {"demo": 0, "t": np.linspace(0, 1, 30), "x": np.linspace(0, 1, 30) ** 2}
+    ).to_csv(tmp_path / "one.csv", index=False)
+    status, text = run(
+        ["fit", tmp_path / "one.csv", "-o", tmp_path / "one.skops", "--clusters", "3"],
+        capsys,
+    )
+    assert status == 0 and "n/a (one demonstration)" in text
