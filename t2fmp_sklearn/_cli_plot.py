@@ -82,6 +82,65 @@ def _demonstrations(args, content):
     return demos["X"], demos["y"], demos["groups"]
 
 
+def _path_panel(ax, content, trajectory, demonstrations, inputs, name, common):
+    """The path in the output space, and the learnt one after replan or avoid."""
+    from .plotting import TrajectoryDisplay
+
+    X, y, groups = demonstrations
+    TrajectoryDisplay.from_estimator(
+        trajectory,
+        X,
+        y,
+        groups=groups,
+        inputs=inputs,
+        name=name,
+        ax=ax,
+        kind="path",
+        **common,
+    )
+    if content["steps"] != ["fit"]:
+        TrajectoryDisplay.from_estimator(
+            content["primitive"],
+            inputs,
+            band=False,
+            via_points=None,
+            name="learnt T2FMP",
+            ax=ax,
+            kind="path",
+            line_kwargs={"ls": "--", "lw": 1.0, "color": "0.3"},
+            **common,
+        )
+    ax.set_title("path")
+
+
+def _time_panels(figure, trajectory, demonstrations, inputs, name, common):
+    """The outputs against time (left) and the velocity profile (right)."""
+    from .plotting import TrajectoryDisplay, VelocityProfileDisplay
+
+    X, y, groups = demonstrations
+    left, right = figure.subfigures(1, 2)
+    TrajectoryDisplay.from_estimator(
+        trajectory,
+        X,
+        y,
+        groups=groups,
+        inputs=inputs,
+        name=name,
+        ax=left.subplots(y.shape[1], 1, sharex=True, squeeze=False)[:, 0],
+        kind="time",
+        **common,
+    )
+    VelocityProfileDisplay.from_estimator(
+        trajectory,
+        inputs,
+        name=name,
+        ax=right.subplots(2, 1, sharex=True),
+        output_unit=common["output_unit"],
+        input_name=common["input_name"],
+        input_unit=common["input_unit"],
+    )
+
+
 def draw_model(args, content):
     """The figure of a model file.
 
@@ -91,13 +150,11 @@ def draw_model(args, content):
     """
     from matplotlib.figure import Figure
 
-    from .plotting import EnvironmentDisplay, TrajectoryDisplay, VelocityProfileDisplay
+    from .plotting import EnvironmentDisplay
 
-    estimator, steps = content["estimator"], tuple(content["steps"])
-    trajectory = trajectory_model(estimator)
-    X, y, groups = _demonstrations(args, content)
-    low, high = content["input_range"]
-    inputs = np.linspace(low, high, _N_POINTS)[:, np.newaxis]
+    trajectory = trajectory_model(content["estimator"])
+    demonstrations = _demonstrations(args, content)
+    inputs = np.linspace(*content["input_range"], _N_POINTS)[:, np.newaxis]
     names, unit = _labels(content)
     common = {
         "output_names": names,
@@ -105,91 +162,32 @@ def draw_model(args, content):
         "input_name": content["input_columns"][0],
         "input_unit": content["input_units"][0],
     }
+    steps = tuple(content["steps"])
     name = _STEP_NAMES.get(steps, " → ".join(steps))
     scene = _scene(args, content, trajectory, inputs)
-    n_outputs = y.shape[1]
-    path_view = n_outputs in (2, 3)
+    n_outputs = demonstrations[1].shape[1]
     figure = Figure(figsize=(14.0, 10.0), layout="constrained")
     top, bottom = figure.subfigures(2, 1, height_ratios=[1.2, 1.0])
-    n_top = int(path_view) + int(scene is not None)
-    projection = "3d" if n_outputs == 3 else None
-    top_axes = [
-        top.add_subplot(1, max(n_top, 1), k + 1, projection=projection)
-        for k in range(n_top)
-    ]
-    if path_view:
-        display = TrajectoryDisplay.from_estimator(
-            trajectory,
-            X,
-            y,
-            groups=groups,
-            inputs=inputs,
-            name=name,
-            ax=top_axes[0],
-            kind="path",
-            legend=False,
-            **common,
+    panels = (["path"] if n_outputs in (2, 3) else []) + (["scene"] if scene else [])
+    for k, panel in enumerate(panels):
+        ax = top.add_subplot(
+            1, len(panels), k + 1, projection="3d" if n_outputs == 3 else None
         )
-        if steps != ("fit",):
-            TrajectoryDisplay.from_estimator(
-                content["primitive"],
-                inputs,
-                band=False,
-                via_points=None,
-                name="learnt T2FMP",
-                ax=top_axes[0],
-                kind="path",
-                legend=False,
-                line_kwargs={"ls": "--", "lw": 1.0, "color": "0.3"},
-                **common,
+        if panel == "path":
+            _path_panel(ax, content, trajectory, demonstrations, inputs, name, common)
+        else:
+            environment = scene.pop("estimator")
+            EnvironmentDisplay.from_estimator(
+                environment,
+                ax=ax,
+                name=name,
+                output_names=names,
+                output_unit=unit,
+                **scene,
             )
-        display.ax_.legend(
-            *_unique(display.ax_),
-            loc="upper left",
-            bbox_to_anchor=(1.04, 1.0),
-            fontsize="small",
-        )
-        display.ax_.set_title("path")
-    if scene is not None:
-        estimator = scene.pop("estimator")
-        EnvironmentDisplay.from_estimator(
-            estimator,
-            ax=top_axes[-1],
-            name=name,
-            output_names=names,
-            output_unit=unit,
-            **scene,
-        ).ax_.set_title("obstacle")
-    left, right = bottom.subfigures(1, 2)
-    time_axes = left.subplots(n_outputs, 1, sharex=True, squeeze=False)[:, 0]
-    TrajectoryDisplay.from_estimator(
-        trajectory,
-        X,
-        y,
-        groups=groups,
-        inputs=inputs,
-        name=name,
-        ax=time_axes,
-        kind="time",
-        **common,
-    )
-    VelocityProfileDisplay.from_estimator(
-        trajectory,
-        inputs,
-        name=name,
-        ax=right.subplots(2, 1, sharex=True),
-        output_unit=unit,
-        input_name=common["input_name"],
-        input_unit=common["input_unit"],
-    )
+            ax.set_title("obstacle")
+    _time_panels(bottom, trajectory, demonstrations, inputs, name, common)
     return figure
-
-
-def _unique(ax):
-    """Handles and labels of a legend, one per label."""
-    handles, labels = ax.get_legend_handles_labels()
-    unique = dict(zip(labels, handles, strict=True))
-    return list(unique.values()), list(unique.keys())
 
 
 def plot_command(args, stream):

@@ -198,25 +198,14 @@ def _unit_text(units):
     return f" {known.pop()}" if len(known) == 1 and all(units) else ""
 
 
-def fit_command(args, stream):
-    """``t2fmp fit``: a T2FMP of the demonstrations, its summary, its model file."""
-    from .fuzzy import Type2FuzzyRegressor
+def _fit_summary(demos, model, estimator, columns, axis):
+    """The lines ``t2fmp fit`` prints about a fitted T2FMP."""
     from .metrics import rms_acceleration
 
-    demos = read_demonstrations(
-        args.demos, args.demo_column, args.input_columns, args.output_columns
-    )
     X, y, groups = demos["X"], demos["y"], demos["groups"]
-    estimator = Type2FuzzyRegressor(
-        args.clusters, time_alignment=args.time_alignment, random_state=args.seed
-    )
-    model = clone(estimator).fit(X, y, groups=groups)
-    columns = _column_entries(demos["inputs"], demos["outputs"])
     error, coverage = held_out_scores(estimator, X, y, groups)
-    axis = _model_axis(model, X, groups)
     unit = _unit_text(columns["output_units"])
     lines = [
-        f"fitted a T2FMP ({args.clusters} rules per output) to {args.demos}",
         f"  demonstrations: {np.unique(groups).size}",
         f"  samples: {X.shape[0]} (inputs {', '.join(demos['inputs'])}; outputs "
         f"{', '.join(demos['outputs'])})",
@@ -233,6 +222,27 @@ def fit_command(args, stream):
             f"  RMS acceleration (reproduction, {N_DENSE} inputs): "
             f"{acceleration:.4g}{f' {per}' if per else ''}"
         )
+    return lines
+
+
+def fit_command(args, stream):
+    """``t2fmp fit``: a T2FMP of the demonstrations, its summary, its model file."""
+    from .fuzzy import Type2FuzzyRegressor
+
+    demos = read_demonstrations(
+        args.demos, args.demo_column, args.input_columns, args.output_columns
+    )
+    X, y, groups = demos["X"], demos["y"], demos["groups"]
+    estimator = Type2FuzzyRegressor(
+        args.clusters, time_alignment=args.time_alignment, random_state=args.seed
+    )
+    model = clone(estimator).fit(X, y, groups=groups)
+    columns = _column_entries(demos["inputs"], demos["outputs"])
+    axis = _model_axis(model, X, groups)
+    summary = _fit_summary(demos, model, estimator, columns, axis)
+    period = None
+    if X.shape[1] == 1 and len(axis) > 1:
+        period = float(np.median(np.diff(axis[:, 0])))
     save_model(
         args.output,
         {
@@ -242,15 +252,13 @@ def fit_command(args, stream):
             "y": y,
             "groups": groups,
             "input_range": [float(axis.min()), float(axis.max())],
-            "sample_period": float(np.median(np.diff(axis[:, 0])))
-            if X.shape[1] == 1 and len(axis) > 1
-            else None,
+            "sample_period": period,
             "steps": ["fit"],
             **columns,
         },
     )
-    lines.append(f"wrote {args.output}")
-    print("\n".join(lines), file=stream)
+    header = f"fitted a T2FMP ({args.clusters} rules per output) to {args.demos}"
+    print("\n".join([header, *summary, f"wrote {args.output}"]), file=stream)
     return 0
 
 
@@ -315,27 +323,16 @@ def replan_command(args, stream):
     return 0
 
 
-def avoid_command(args, stream):
-    """``t2fmp avoid``: FMPEC against a point cloud; 3 when not certified free."""
-    from .environment import FMPEC, EnvironmentClassifier, regulation_report
+def _regulated(fmpec, content, cloud):
+    """The final estimator of ``avoid`` and the certificate of its path.
+
+    Without via-points, the fitted FMPEC and its own certificate; with the
+    via-points of ``replan``, the regulated T2FMP modulated through them and the
+    certified check of that path against FMPEC's environment.
+    """
+    from .environment import regulation_report
     from .primitives import TrajectoryModulator
 
-    content = load_model(args.model)
-    _single_input(content, "avoid")
-    if "avoid" in content["steps"]:
-        raise ValueError(f"{args.model} has been through 't2fmp avoid' already.")
-    cloud = load_point_cloud(args.cloud)
-    X, y, groups = content["X"], content["y"], content["groups"]
-    if cloud.shape[1] != y.shape[1]:
-        raise ValueError(
-            f"{args.cloud}: the cloud has {cloud.shape[1]} coordinates, the model "
-            f"{y.shape[1]} outputs; FMPEC needs 2 or 3 position outputs."
-        )
-    environment = EnvironmentClassifier(
-        args.environment_clusters, gain=args.gain, random_state=args.seed
-    )
-    fmpec = FMPEC(content["primitive"], environment, cloud=cloud)
-    fmpec.fit(X, y, groups=groups)
     result, certificate = (
         fmpec,
         {
@@ -345,12 +342,11 @@ def avoid_command(args, stream):
         },
     )
     if content.get("via_inputs") is not None:
-        # The via-points of 'replan', applied to the regulated T2FMP, certified.
         result = TrajectoryModulator(
             FrozenEstimator(fmpec.estimator_),
             via_inputs=content["via_inputs"],
             via_outputs=content["via_outputs"],
-        ).fit(X, y, groups=groups)
+        ).fit(content["X"], content["y"], groups=content["groups"])
         report = regulation_report(fmpec, cloud, regressor=result)
         certificate = {
             "min_gamma": float(report["certified min Γ"]),
@@ -361,6 +357,30 @@ def avoid_command(args, stream):
         evaluation_inputs=fmpec.evaluation_inputs_,
         learnt_path=fmpec.original_trajectory_,
     )
+    return result, certificate
+
+
+def avoid_command(args, stream):
+    """``t2fmp avoid``: FMPEC against a point cloud; 3 when not certified free."""
+    from .environment import FMPEC, EnvironmentClassifier
+
+    content = load_model(args.model)
+    _single_input(content, "avoid")
+    if "avoid" in content["steps"]:
+        raise ValueError(f"{args.model} has been through 't2fmp avoid' already.")
+    cloud = load_point_cloud(args.cloud)
+    n_outputs = content["y"].shape[1]
+    if cloud.shape[1] != n_outputs:
+        raise ValueError(
+            f"{args.cloud}: the cloud has {cloud.shape[1]} coordinates, the model "
+            f"{n_outputs} outputs; FMPEC needs 2 or 3 position outputs."
+        )
+    environment = EnvironmentClassifier(
+        args.environment_clusters, gain=args.gain, random_state=args.seed
+    )
+    fmpec = FMPEC(content["primitive"], environment, cloud=cloud)
+    fmpec.fit(content["X"], content["y"], groups=content["groups"])
+    result, certificate = _regulated(fmpec, content, cloud)
     save_model(
         args.output,
         {
