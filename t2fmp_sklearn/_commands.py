@@ -266,6 +266,7 @@ def fit_command(args, stream):
 
 
 def _single_input(content, command):
+    """A ValueError unless the model has one input (time)."""
     if len(content["input_columns"]) != 1:
         raise ValueError(
             f"t2fmp {command} works along one input (time); the model has "
@@ -303,8 +304,9 @@ def replan_command(args, stream):
         via_inputs=via_inputs,
         via_outputs=via_outputs,
     ).fit(content["X"], content["y"], groups=content["groups"])
-    reached = modulator.predict(via_inputs)
-    missed = np.nanmax(np.abs(reached - via_outputs)) if via_outputs.size else 0.0
+    fixed = ~np.isnan(via_outputs)  # NaN: an output left free
+    missed = np.abs(modulator.predict(via_inputs) - via_outputs)[fixed]
+    steps = content["steps"]  # a second replan replaces the via-points
     save_model(
         args.output,
         {
@@ -312,12 +314,12 @@ def replan_command(args, stream):
             "estimator": modulator,
             "via_inputs": via_inputs,
             "via_outputs": via_outputs,
-            "steps": [*content["steps"], "replan"],
+            "steps": steps if "replan" in steps else [*steps, "replan"],
         },
     )
     print(
         f"re-planned {args.model} through {len(via_inputs)} via-point(s) "
-        f"(largest miss {missed:.3g}); wrote {args.output}",
+        f"(largest miss {missed.max(initial=0.0):.3g}); wrote {args.output}",
         file=stream,
     )
     return 0

@@ -613,3 +613,34 @@ def test_fit_of_a_single_demonstration_has_no_held_out_scores(tmp_path, capsys):
         capsys,
     )
     assert status == 0 and "n/a (one demonstration)" in text
+
+
+def test_a_second_replan_replaces_the_via_points(files, fitted, capsys):
+    folder = files["folder"]
+    assert (
+        run(
+            ["replan", fitted, "--via", "0.5,0.0,0.4", "-o", folder / "r1.skops"],
+            capsys,
+        )[0]
+        == 0
+    )
+    assert (
+        run(
+            [
+                "replan",
+                folder / "r1.skops",
+                "--via",
+                "1.5,0.3,nan",
+                "-o",
+                folder / "r2.skops",
+            ],
+            capsys,
+        )[0]
+        == 0
+    )
+    content = load_model(folder / "r2.skops")
+    assert content["steps"] == ["fit", "replan"]
+    np.testing.assert_array_equal(content["via_inputs"], [[1.5]])
+    modulator = content["estimator"]
+    assert modulator.predict([[1.5]])[0, 0] == pytest.approx(0.3, abs=1e-9)
+    assert modulator.predict([[0.5]])[0, 1] != pytest.approx(0.4, abs=1e-3)
