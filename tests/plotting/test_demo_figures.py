@@ -3,6 +3,7 @@ for the demonstrations and via-points off the data, Γ = 1 in the 3-D scene."""
 
 from dataclasses import dataclass, field
 
+import matplotlib
 import matplotlib.pyplot as plt
 import pytest
 
@@ -13,6 +14,14 @@ from t2fmp_sklearn.demo import (
     reproduction_section,
 )
 from t2fmp_sklearn.demo._orientation import orientation_section
+
+
+@pytest.fixture(autouse=True)
+def _headless():
+    """Draw with Agg, and close every figure a test opened."""
+    matplotlib.use("Agg")
+    yield
+    plt.close("all")
 
 
 @dataclass

@@ -3,6 +3,7 @@
 import subprocess
 import sys
 
+import matplotlib
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
@@ -18,6 +19,14 @@ from t2fmp_sklearn.plotting import (
 )
 from t2fmp_sklearn.plotting._base import axis_label, derived_unit
 from t2fmp_sklearn.primitives import TrajectoryModulator
+
+
+@pytest.fixture(autouse=True)
+def _headless():
+    """Draw with Agg, and close every figure a test opened."""
+    matplotlib.use("Agg")
+    yield
+    plt.close("all")
 
 
 @pytest.fixture(scope="module")
