@@ -20,8 +20,10 @@ from ..fuzzy import RuleSet, Type2FuzzyModel
 #: The ``format`` of the header of every model file.
 FORMAT_NAME = "t2fmp-sklearn-model"
 
-#: The layout version written; files of this version or older are read.
-FORMAT_VERSION = 1
+#: The layout version written; files of this version or older are read. Version 2
+#: added the calibrated band of the rule models (``band_coef``,
+#: ``band_conditioning``); version 1 files reproduce with the band of Eq. (19).
+FORMAT_VERSION = 2
 
 #: The kinds of model a file holds.
 KINDS = ("rules", "superposition", "gmr")
@@ -37,8 +39,15 @@ MODEL_FIELDS = {
     "lower_coef": ("L", "I+1"),
     "upper_coef": ("L", "I+1"),
     "pinned": ("L",),
-    "softening": ("L",),  # present only where the model has a softening
+    # Present only where the model has them (flags of the same names in the
+    # header's entry of the model).
+    "softening": ("L",),
+    "band_coef": ("L", "I+1"),
+    "band_conditioning": ("L", "L"),
 }
+
+#: The fields of :data:`MODEL_FIELDS` that a model may lack (None).
+OPTIONAL_FIELDS = ("softening", "band_coef", "band_conditioning")
 
 #: Arrays of a superposition, besides the rules of its candidates.
 SUPERPOSITION_FIELDS = {
@@ -87,19 +96,21 @@ def rules_to_arrays(rules):
     Returns
     -------
     models : list of dict
-        Per model: ``fuzzifier``, ``interval`` and whether it has a ``softening``.
+        Per model: ``fuzzifier``, ``interval``, ``n_rules`` and whether it has
+        each of the :data:`OPTIONAL_FIELDS`.
     arrays : dict of {str: ndarray}
     """
     models, arrays = [], {}
     for r, model in enumerate(rules.models):
-        models.append(
-            {
-                "fuzzifier": float(model.fuzzifier),
-                "interval": str(model.interval),
-                "softening": model.softening is not None,
-                "n_rules": int(model.n_rules),
-            }
+        entry = {
+            "fuzzifier": float(model.fuzzifier),
+            "interval": str(model.interval),
+            "n_rules": int(model.n_rules),
+        }
+        entry.update(
+            {field: getattr(model, field) is not None for field in OPTIONAL_FIELDS}
         )
+        models.append(entry)
         for field in MODEL_FIELDS:
             value = getattr(model, field)
             if value is not None:
@@ -115,7 +126,7 @@ def rules_from_arrays(header, arrays):
         fields = {
             field: _checked(arrays, f"rules/{r}/{field}", spec, sizes)
             for field, spec in MODEL_FIELDS.items()
-            if field != "softening" or entry["softening"]
+            if field not in OPTIONAL_FIELDS or entry.get(field, False)
         }
         models.append(
             Type2FuzzyModel(

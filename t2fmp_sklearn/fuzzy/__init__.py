@@ -5,6 +5,7 @@ from .._lazy import attach
 __getattr__, __dir__, __all__ = attach(
     __name__,
     {
+        "._band": ["band_variance", "via_conditioning"],
         "._consequents": ["global_consequents", "local_consequents"],
         "._constraints": [
             "LinearConstraint",
@@ -23,7 +24,12 @@ __getattr__, __dir__, __all__ = attach(
             "predict_model",
             "type2_weights",
         ],
-        "._regressor": ["PAPER_PARAMETERS", "Type2FuzzyRegressor", "refit_consequents"],
+        "._regressor": [
+            "PAPER_PARAMETERS",
+            "Type2FuzzyRegressor",
+            "leave_one_out_residuals",
+            "refit_consequents",
+        ],
         "._rules": ["RuleSetMixin"],
         "._ruleset": ["RuleSet"],
         "._stack": ["ModelStack"],

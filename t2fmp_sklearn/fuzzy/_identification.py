@@ -227,6 +227,10 @@ class IdentificationOptions(NamedTuple):
         The estimation of the coefficients.
     solver_options : dict or None
         Keyword arguments of ``cvxpy.Problem.solve`` (Eqs. (13)-(14)).
+    band : {"calibrated", "paper"}
+        The band of ``predict(X, return_std=True)``.
+    robust_threshold : float or None
+        ``c`` of the demonstration weights; None weighs every demonstration alike.
     """
 
     membership_spread: str | float
@@ -236,9 +240,11 @@ class IdentificationOptions(NamedTuple):
     softening: float
     consequent: str
     solver_options: dict | None
+    band: str = "calibrated"
+    robust_threshold: float | None = None
 
 
-def fit_output(
+def fit_antecedents(
     Z,
     target,
     clusterer,
@@ -246,11 +252,13 @@ def fit_output(
     *,
     alignment,
     sample_weight,
-    per_rule,
     options,
     output,
 ):
-    """Identify the type-2 fuzzy model of one output on standardised data.
+    """The antecedents of the type-2 fuzzy model of one output, on standardised data.
+
+    Steps 1-2 of Algorithm 1: the G-K clustering of ``[s; ξ_r]`` (Eqs. (4)-(7)),
+    the spreads ``Δμ_l`` (Eq. (8)), the input norms and softenings of Eq. (15).
 
     Parameters
     ----------
@@ -266,19 +274,17 @@ def fit_output(
     alignment : ndarray of shape (n_samples,) or None
         Labels of Eq. (8) (None for a fixed ``membership_spread``).
     sample_weight : ndarray of shape (n_samples,) or None
-    per_rule : dict
-        Constraint rows of the constrained rules (:func:`constraint_rows`, for
-        ``n_clusters`` rules).
     options : IdentificationOptions
     output : int
         The index of the output, named in messages.
 
     Returns
     -------
-    model : Type2FuzzyModel
-        In standardised units.
+    antecedents : Type2FuzzyModel
+        In standardised units, with zero coefficients.
     gk : GKResult
-        The antecedent clustering (iterations, convergence).
+        The antecedent clustering (memberships of the training data, iterations,
+        convergence).
     """
     n_inputs = Z.shape[1]
     p = n_inputs + 1
@@ -312,17 +318,7 @@ def fit_output(
     antecedents = antecedents._replace(
         softening=membership_softening(antecedents, options.softening)
     )
-    lower, upper = fit_consequents(
-        antecedents,
-        Z,
-        target,
-        memberships,
-        sample_weight,
-        per_rule,
-        options,
-        output=output,
-    )
-    return antecedents._replace(lower_coef=lower, upper_coef=upper), gk
+    return antecedents, gk
 
 
 def fit_consequents(

@@ -61,6 +61,15 @@ class Type2FuzzyModel(NamedTuple):
     softening : ndarray of shape (n_rules,) or None, default=None
         ``δ_l >= 0`` added to the squared input distance of Eq. (15),
         ``D_l + δ_l``; None (or zeros) is Eq. (15) as printed.
+    band_coef : ndarray of shape (n_rules, n_inputs + 1) or None, default=None
+        The calibrated band (:mod:`~t2fmp_sklearn.fuzzy._band`): row ``l`` holds
+        ``[v_l, u_l1, ..., u_lI] >= 0``, the output variance of rule ``l`` and its
+        input-uncertainty variances, so that ``σ²(s) = Σ_l μ_l(s) (v_l + Σ_i u_li
+        (∂ξ/∂s_i)²)``. None: the band of Eq. (19), ``Σ_l μ_l(s) f_l``.
+    band_conditioning : ndarray of shape (n_rules, n_rules) or None, default=None
+        ``M`` of a band conditioned on exact via-points: the band above times
+        ``1 - φ(s)ᵀ M φ(s)`` with ``φ = μ / ‖μ‖`` (zero at each via-point). None:
+        unconditioned.
     """
 
     centers: np.ndarray
@@ -74,6 +83,8 @@ class Type2FuzzyModel(NamedTuple):
     fuzzifier: float
     interval: str = INTERVALS[0]
     softening: np.ndarray | None = None
+    band_coef: np.ndarray | None = None
+    band_conditioning: np.ndarray | None = None
 
     @property
     def n_rules(self):
@@ -217,7 +228,7 @@ def type2_weights(model, X):
 
 
 def predict_model(model, X, return_std=False):
-    """Output of one type-2 fuzzy model, Eqs. (15)-(18), and its spread, Eq. (19).
+    """Output of one type-2 fuzzy model, Eqs. (15)-(18), and its band.
 
     ``ξ = Σ_l lo μ̃_l lo ξ_l / (2 Σ_l lo μ̃_l) + Σ_l up μ̃_l up ξ_l / (2 Σ_l up μ̃_l)``.
 
@@ -226,15 +237,19 @@ def predict_model(model, X, return_std=False):
     model : Type2FuzzyModel
     X : ndarray of shape (n_samples, n_inputs)
     return_std : bool, default=False
-        Also return ``sqrt(Σ_l μ_l(s) f_l)``, the output standard deviation of the
-        membership-weighted cluster covariance of Eq. (19).
+        Also return the band: the calibrated one where the model has
+        ``band_coef`` (:mod:`~t2fmp_sklearn.fuzzy._band`), else ``sqrt(Σ_l μ_l(s)
+        f_l)``, the output standard deviation of the membership-weighted cluster
+        covariance of Eq. (19).
 
     Returns
     -------
     y : ndarray of shape (n_samples,)
     std : ndarray of shape (n_samples,), only if ``return_std``
     """
-    result = ModelStack([model]).predict(X, return_std)
+    from ._ruleset import RuleSet  # the rule set packs this module's models
+
+    result = RuleSet([model]).predict(X, return_std)
     if return_std:
         return result[0][:, 0], result[1][:, 0]
     return result[:, 0]

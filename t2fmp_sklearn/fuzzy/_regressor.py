@@ -29,13 +29,19 @@ from ..utils import (
     constraint_output,
     single_blas_thread,
 )
+from ._calibration import (
+    ConsequentProblem,
+    demonstration_starts,
+    identify_consequents,
+    warn_discarded,
+)
 from ._identification import (
     IdentificationOptions,
     aligned_positions,
     canonical_order,
     constraint_rows,
+    fit_antecedents,
     fit_consequents,
-    fit_output,
 )
 from ._intervals import INTERVALS
 from ._rules import RuleSet, RuleSetMixin
@@ -52,6 +58,8 @@ PAPER_PARAMETERS = {
     "interval": "clip",
     "softening": 0.0,
     "consequent": "local",
+    "band": "paper",
+    "robust_threshold": None,
 }
 
 
@@ -114,6 +122,9 @@ _FIT_METADATA = (
     "n_outputs_",
     "membership_spread_",
     "n_iter_",
+    "demonstration_weights_",
+    "demonstration_labels_",
+    "band_scale_",
     "_single_output",
     "_input_units",
     "alignment_reference_",
@@ -130,7 +141,9 @@ def _constraints_by_output(constraints, n_outputs):
     return grouped
 
 
-def refit_consequents(estimator, X, y, *, constraints=None, sample_weight=None):
+def refit_consequents(
+    estimator, X, y, *, constraints=None, sample_weight=None, groups=None
+):
     """A copy of a fitted T2FMP with its consequents re-identified, same antecedents.
 
     Keeps every output model's clusters, input norms and ``Δμ`` (so rule indices keep
@@ -150,6 +163,11 @@ def refit_consequents(estimator, X, y, *, constraints=None, sample_weight=None):
     constraints : list of constraint objects or None, default=None
         Replace the estimator's ``constraints`` for this identification.
     sample_weight : array-like of shape (n_samples,), default=None
+    groups : array-like of shape (n_samples,), default=None
+        Demonstration of each sample: the estimator's ``demonstration_weights_``
+        multiply the sample weights of the demonstrations it was fitted on
+        (``demonstration_labels_``; other labels weigh one). None weighs every
+        sample alike.
 
     Returns
     -------
@@ -166,6 +184,11 @@ def refit_consequents(estimator, X, y, *, constraints=None, sample_weight=None):
         )
     if sample_weight is not None:
         sample_weight = _check_sample_weight(sample_weight, X, ensure_non_negative=True)
+    demo_weights = _sample_demonstration_weights(estimator, groups, X.shape[0])
+    if demo_weights is not None:
+        sample_weight = (
+            demo_weights if sample_weight is None else sample_weight * demo_weights
+        )
     grouped = _constraints_by_output(constraints, estimator.n_outputs_)
     options = estimator._identification_options()
     input_range = np.stack([X.min(axis=0), X.max(axis=0)])
@@ -198,6 +221,88 @@ def refit_consequents(estimator, X, y, *, constraints=None, sample_weight=None):
             )
     rules = estimator.rules_.with_coefficients(models)  # the antecedents kept
     return estimator.with_rules(rules, constraints=constraints)
+
+
+def _sample_demonstration_weights(estimator, groups, n_samples):
+    """Each sample's demonstration weight of a fitted regressor, or None."""
+    weights = getattr(estimator, "demonstration_weights_", None)
+    if groups is None or weights is None:
+        return None
+    groups = check_groups(groups, n_samples)
+    labels = estimator.demonstration_labels_
+    position = np.searchsorted(labels, groups)
+    position = np.minimum(position, labels.size - 1)
+    known = labels[position] == groups
+    return np.where(known, weights[position], 1.0)
+
+
+def leave_one_out_residuals(estimator, X, y, groups=None):
+    """Residuals of a fitted T2FMP identified without each sample's demonstration.
+
+    For each demonstration ``h`` of ``groups``, the consequents are identified
+    again on the other demonstrations with the estimator's antecedents fixed
+    (clusters, input norms, ``Δμ``, spreads; the closed form of the fit's robust
+    weights and band, no refit), and ``y - ξ̂`` is taken on ``h``. Without
+    groups, each sample is left out on its own. Every demonstration weighs alike
+    (the estimator's ``demonstration_weights_`` are not applied), and constraints
+    are ignored.
+
+    Parameters
+    ----------
+    estimator : Type2FuzzyRegressor
+        A fitted regressor; it is not modified.
+    X : array-like of shape (n_samples, n_features)
+        The demonstrations' inputs (those of the fit, in any row order).
+    y : array-like of shape (n_samples,) or (n_samples, n_outputs)
+    groups : array-like of shape (n_samples,), default=None
+        Demonstration of each sample.
+
+    Returns
+    -------
+    residuals : ndarray of shape (n_samples, n_outputs)
+        In the rows' order of ``X``.
+    """
+    check_is_fitted(estimator)
+    X, y = _training_data(estimator, X, y, reset=False)
+    Y = y.reshape(X.shape[0], -1)
+    if Y.shape[1] != estimator.n_outputs_:
+        raise ValueError(
+            f"y has {Y.shape[1]} output(s); the estimator was fitted on "
+            f"{estimator.n_outputs_}."
+        )
+    groups = check_groups(groups, X.shape[0])
+    order = canonical_order(X, Y, groups)
+    X, Y = X[order], Y[order]
+    groups = None if groups is None else groups[order]
+    starts = demonstration_starts(groups)
+    options = estimator._identification_options()
+    residuals = np.empty_like(Y)
+    for r, (model, units) in enumerate(
+        zip(estimator.rules_, data_units(X, Y), strict=True)
+    ):
+        standard = to_standard_units(model, units)
+        Z = (X - units.x_mean) / units.x_scale
+        target = (Y[:, r] - units.y_mean) / units.y_scale
+        memberships = fuzzy_memberships(
+            squared_norm_distances(
+                np.c_[Z, target], standard.centers, standard.norm_matrices
+            ),
+            model.fuzzifier,
+        )
+        problem = ConsequentProblem(
+            standard,
+            Z,
+            target,
+            memberships,
+            None,
+            starts,
+            options.consequent,
+            options.output_spread,
+        )
+        residuals[:, r] = problem.fit()[2] * units.y_scale
+    unsorted = np.empty_like(residuals)
+    unsorted[order] = residuals
+    return unsorted
 
 
 class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
@@ -262,6 +367,26 @@ class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
         type-reduced output over all rules at once (global learning of Takagi-Sugeno
         consequents, [2]); the lower and upper coefficients are the centres minus and
         plus the spreads of Eqs. (10)-(12).
+    band : {"calibrated", "paper"}, default="calibrated"
+        The band of ``predict(X, return_std=True)``. ``"calibrated"``: Eq. (19)'s
+        membership-weighted variance with a variance per rule estimated from the
+        leave-one-demonstration-out residuals of the fit, ``σ²(s) = Σ_l μ_l(s) (v_l
+        + Σ_i u_li (∂ξ/∂s_i)²)`` (the second term the demonstrations' spread in
+        timing, turned into output spread by the slope), scaled so that held-out
+        demonstrations fall within ``±1.28σ`` and ``±1.96σ`` at the Gaussian rates
+        of 80 % and 95 % (:mod:`~t2fmp_sklearn.fuzzy._band`). Without ``groups``
+        each sample is left out on its own. ``"paper"``: Eq. (19) as printed,
+        ``sqrt(Σ_l μ_l(s) f_l)``.
+    robust_threshold : float or None, default=2.5
+        ``c >= 1`` of the robust identification: a demonstration whose
+        leave-one-out residuals, standardised by the band, exceed the median
+        demonstration's ``s_h > c`` times in mean square gets the weight ``c ·
+        median / s_h`` (the inverse of its excess variance) in the consequents and
+        the band (``demonstration_weights_``); a weight under 0.1 is warned of.
+        Needs ``groups`` with at least five demonstrations (with fewer, every
+        demonstration weighs one). The weights are shared by the models of all
+        outputs: a demonstration is recorded, and botched, as a whole. None
+        weighs every demonstration alike (the paper).
     constraints : list of constraint objects or None, default=None
         Linear constraints on the local models (:class:`OutputBounds`,
         :class:`SlopeBounds`, :class:`LinearConstraint`), each naming its output.
@@ -301,6 +426,17 @@ class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
         ``Δμ`` of every rule of every output model.
     n_iter_ : ndarray of shape (n_outputs,)
         G-K iterations of each output model.
+    demonstration_weights_ : ndarray of shape (n_demos,) or None
+        The weight of each demonstration given as ``groups`` (in the sorted order
+        of the labels) in the consequents and the band: 1 for the consistent
+        ones, less for a demonstration that strays from them
+        (``robust_threshold``). None without groups.
+    demonstration_labels_ : ndarray of shape (n_demos,) or None
+        The labels of ``groups``, sorted: the order of ``demonstration_weights_``.
+    band_scale_ : ndarray of shape (n_outputs,)
+        The calibration factor of each output's band: the standard deviation of
+        the fitted variance model times it holds the held-out demonstrations at
+        the Gaussian rates (NaN for ``band="paper"``).
     n_outputs_ : int
         Number of output columns.
     n_features_in_ : int
@@ -384,6 +520,8 @@ class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
         "constraints": [list, tuple, None],
         "solver_options": [dict, None],
         "time_alignment": [StrOptions({"dtw"}), None],
+        "band": [StrOptions({"calibrated", "paper"})],
+        "robust_threshold": [Interval(Real, 1.0, None, closed="left"), None],
         "random_state": ["random_state"],
     }
 
@@ -401,6 +539,8 @@ class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
         constraints=None,
         solver_options=None,
         time_alignment=None,
+        band="calibrated",
+        robust_threshold=2.5,
         random_state=None,
     ):
         self.n_clusters = n_clusters
@@ -414,6 +554,8 @@ class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
         self.constraints = constraints
         self.solver_options = solver_options
         self.time_alignment = time_alignment
+        self.band = band
+        self.robust_threshold = robust_threshold
         self.random_state = random_state
 
     @_fit_context(prefer_skip_nested_validation=True)
@@ -468,11 +610,17 @@ class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
             alignment, notes = aligned_positions(X, groups)
             for note in notes:  # pointing at the caller of fit
                 warnings.warn(note, UserWarning, stacklevel=3)
-        models, n_iter, units = self._fit_models(X, Y, alignment, sample_weight)
+        fitted = self._fit_models(X, Y, groups, alignment, sample_weight)
+        models, n_iter, units, weights, ratios, scales = fitted
+        if weights is not None:
+            warn_discarded(weights, ratios, np.unique(groups).tolist())
         self.rules_ = RuleSet(models)
         self._input_units = (units.x_mean, units.x_scale)
         self.membership_spread_ = np.array([m.membership_spread for m in models])
         self.n_iter_ = np.array(n_iter)
+        self.demonstration_weights_ = weights
+        self.demonstration_labels_ = None if weights is None else np.unique(groups)
+        self.band_scale_ = scales
         return self
 
     def _aligned(self, X, Y, groups, sample_weight):
@@ -538,9 +686,10 @@ class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
         regressor.rules_ = rules
         return regressor
 
-    def _fit_models(self, X, Y, alignment, sample_weight):
+    def _fit_models(self, X, Y, groups, alignment, sample_weight):
         """The model of every output, identified on standardised data and stated
-        in the data's units; the G-K iterations; the units of the last output."""
+        in the data's units; the G-K iterations; the units of the last output; the
+        demonstration weights and their deviation ratios; the band scales."""
         clusterer = self._clusterer()
         constraints = self._constraints_by_output()
         seeds = check_random_state(self.random_state).randint(
@@ -548,25 +697,42 @@ class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
         )
         options = self._identification_options()
         input_range = np.stack([X.min(axis=0), X.max(axis=0)])
-        models, n_iter = [], []
+        all_units = data_units(X, Y)
+        # The inputs are standardised alike for every output (data_units).
+        Z = (X - all_units[0].x_mean) / all_units[0].x_scale
+        antecedents, targets, n_iter = [], [], []
         with single_blas_thread():
-            for r, units in enumerate(data_units(X, Y)):
-                model, gk = fit_output(
-                    (X - units.x_mean) / units.x_scale,
-                    (Y[:, r] - units.y_mean) / units.y_scale,
+            for r, units in enumerate(all_units):
+                target = (Y[:, r] - units.y_mean) / units.y_scale
+                model, gk = fit_antecedents(
+                    Z,
+                    target,
                     clusterer,
                     seeds[r],
                     alignment=alignment,
                     sample_weight=sample_weight,
-                    per_rule=constraint_rows(
-                        constraints.get(r, []), self.n_clusters, input_range, units
-                    ),
                     options=options,
                     output=r,
                 )
-                models.append(to_data_units(model, units, self.antecedent))
+                per_rule = constraint_rows(
+                    constraints.get(r, []), self.n_clusters, input_range, units
+                )
+                antecedents.append((model, gk.memberships, per_rule))
+                targets.append(target)
                 n_iter.append(gk.n_iter)
-        return models, n_iter, units
+            models, weights, ratios, scales = identify_consequents(
+                antecedents,
+                Z,
+                targets,
+                sample_weight,
+                demonstration_starts(groups),
+                options,
+            )
+        models = [
+            to_data_units(model, units, self.antecedent)
+            for model, units in zip(models, all_units, strict=True)
+        ]
+        return models, n_iter, all_units[-1], weights, ratios, scales
 
     def _clusterer(self):
         """The configured clustering of the antecedents (validated, not fitted)."""

@@ -67,7 +67,7 @@ class RuleSetMixin(MultiOutputMixin):
         check_is_fitted(self, "rules_")  # the fitted value (cheaper than a scan)
         X = validate_data(self, X, dtype=np.float64, reset=False)
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            result = self.rules_.predict(X, return_std)
+            result = self.rules_.predict(X, return_std, input_units=self._input_units)
         _check_finite_result(result if return_std else [result], X)
         if self._single_output:
             return (result[0][:, 0], result[1][:, 0]) if return_std else result[:, 0]

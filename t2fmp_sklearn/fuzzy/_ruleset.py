@@ -16,6 +16,7 @@ rests on, it needs NumPy alone (the evaluator of :mod:`t2fmp_sklearn.export`).
 import numpy as np
 
 from ..utils import single_blas_thread
+from ._band import band_variance
 from ._model import Type2FuzzyModel
 from ._stack import ModelStack
 from ._units import inputs_to_standard
@@ -176,26 +177,64 @@ class RuleSet:
 
     # -- reproduction ---------------------------------------------------------------
 
-    def predict(self, X, return_std=False):
-        """Outputs of every model, Eqs. (15)-(18), and the band of Eq. (19).
+    def predict(self, X, return_std=False, *, input_units=None):
+        """Outputs of every model, Eqs. (15)-(18), and their bands.
 
         Parameters
         ----------
         X : ndarray of shape (n_samples, n_inputs)
             Finite inputs (not validated).
         return_std : bool, default=False
-            Also return ``sqrt(Σ_l μ_l(s) f_l)`` of every model.
+            Also return the band of every model: the calibrated one
+            (:mod:`~t2fmp_sklearn.fuzzy._band`) where the model has one, else
+            ``sqrt(Σ_l μ_l(s) f_l)`` of Eq. (19).
+        input_units : tuple (mean, scale) or None, default=None
+            Where the calibrated band takes the slopes of the reproduction
+            (:meth:`predict_derivatives`).
 
         Returns
         -------
         y : ndarray of shape (n_samples, n_outputs)
         std : ndarray of shape (n_samples, n_outputs), only if ``return_std``
         """
-        stack = self.stack
-        if X.shape[0] <= stack.block_rows():
-            return stack.predict(X, return_std)
+        if X.shape[0] <= self.stack.block_rows():
+            return self._predict(X, return_std, input_units)
         with single_blas_thread():  # many small products: one BLAS thread
-            return stack.predict(X, return_std)
+            return self._predict(X, return_std, input_units)
+
+    def _predict(self, X, return_std, input_units):
+        """:meth:`predict` (the thread limit set by the caller)."""
+        result = self.stack.predict(X, return_std)
+        if return_std and self.has_calibrated_band:
+            result = result[0], self._calibrated_std(X, result[1], input_units)
+        return result
+
+    @property
+    def has_calibrated_band(self):
+        """Whether some model has a calibrated band (``band_coef``)."""
+        return any(m.band_coef is not None for m in self._models)
+
+    def _calibrated_std(self, X, std, input_units):
+        """``std`` with the columns of the calibrated models replaced."""
+        if input_units is None:
+            stack, Z = self.stack, X
+        else:
+            mean, scale = input_units
+            stack, Z = self._standard_stack(mean, scale), (X - mean) / scale
+        gradients = stack.predict_derivatives(Z, 1)[1]  # (n, R, I)
+        memberships = stack.memberships(Z)  # invariant under the standardisation
+        std = std.copy()
+        for r, model in enumerate(stack.models):
+            if model.band_coef is None:
+                continue
+            variance = band_variance(
+                memberships[r, : model.n_rules],
+                gradients[:, r],
+                model.band_coef,
+                model.band_conditioning,
+            )
+            std[:, r] = np.sqrt(variance)
+        return std
 
     def predict_derivatives(self, X, order=2, *, input_units=None):
         """Outputs of every model and their derivatives in the inputs, analytic.

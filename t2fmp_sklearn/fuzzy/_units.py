@@ -131,13 +131,13 @@ def to_data_units(model, units, antecedent):
             centers=shift + model.centers * scale,
             covariances=model.covariances * outer,
             norm_matrices=model.norm_matrices * (np.exp(joint) / outer),
-            input_norms=model.input_norms
-            * (np.exp(inputs) / outer[:-1, :-1]),
+            input_norms=model.input_norms * (np.exp(inputs) / outer[:-1, :-1]),
             softening=None
             if model.softening is None
             else model.softening * np.exp(inputs),
             lower_coef=coefficients_to_data_units(model.lower_coef, units),
             upper_coef=coefficients_to_data_units(model.upper_coef, units),
+            band_coef=band_to_units(model.band_coef, units.y_scale**2, units.x_scale),
         )
     arrays = [np.asarray(v) for v in mapped if isinstance(v, np.ndarray)]
     if not all(np.all(np.isfinite(a)) for a in arrays):
@@ -176,7 +176,27 @@ def to_standard_units(model, units):
         norm_matrices=model.norm_matrices * (outer * np.exp(-_log_gain(scale))),
         input_norms=model.input_norms * (outer[:-1, :-1] * inputs),
         softening=None if model.softening is None else model.softening * inputs,
+        band_coef=band_to_units(
+            model.band_coef, units.y_scale**-2.0, 1.0 / units.x_scale
+        ),
     )
+
+
+def band_to_units(band_coef, output_gain, input_scale):
+    """Band coefficients ``[v_l, u_l]`` with the output variances ``v`` times
+    ``output_gain`` and the input variances ``u_i`` times ``input_scale_i²``.
+
+    A variance ``v + Σ_i u_i (∂w/∂z_i)²`` on ``z = (s - m) / σ_s`` and ``w = (ξ -
+    m_ξ) / σ_ξ`` is ``σ_ξ² v + Σ_i u_i σ_s,i² (∂ξ/∂s_i)²`` in the data's units
+    (``σ_ξ² (∂w/∂z_i)² = σ_s,i² (∂ξ/∂s_i)²``): ``output_gain = σ_ξ²``,
+    ``input_scale = σ_s``. None stays None.
+    """
+    if band_coef is None:
+        return None
+    scaled = np.array(band_coef, dtype=np.float64)
+    scaled[:, 0] *= output_gain
+    scaled[:, 1:] *= np.asarray(input_scale) ** 2
+    return scaled
 
 
 def inputs_to_standard(model, x_mean, x_scale):
@@ -212,4 +232,5 @@ def inputs_to_standard(model, x_mean, x_scale):
         softening=None if model.softening is None else model.softening * gain,
         lower_coef=model.lower_coef @ inverse.T,
         upper_coef=model.upper_coef @ inverse.T,
+        band_coef=band_to_units(model.band_coef, 1.0, 1.0 / x_scale),
     )

@@ -26,6 +26,7 @@ __getattr__, __dir__, __all__ = attach(
             "rms_acceleration",
             "rms_jerk",
         ],
+        "._uncertainty": ["band_coverage", "winkler_score"],
         "._trajectory": [
             "demonstration_mean",
             "demonstration_median",

@@ -204,6 +204,10 @@ def insert_via_rules(
     if softening is not None:  # crisp at its input: no softening
         softening = softening[rules]
         softening[via] = 0.0
+    band_coef = model.band_coef
+    if band_coef is not None:  # no variance at a via-point: the band closes there
+        band_coef = band_coef[rules]
+        band_coef[via] = 0.0
     modulated = Type2FuzzyModel(
         centers=centers,
         covariances=covariances,
@@ -216,6 +220,7 @@ def insert_via_rules(
         fuzzifier=model.fuzzifier,
         interval=model.interval,
         softening=softening,
+        band_coef=band_coef,
     )
     return modulated, keep
 

@@ -23,7 +23,7 @@ Eq. (22) is under-determined (EQUATIONS.md, 11.2). The solutions (``via_coef``,
 
 import numpy as np
 
-from ..fuzzy import RuleSet
+from ..fuzzy import RuleSet, via_conditioning
 from ._reference import (
     anchor_diagonal,
     centred_to_data,
@@ -131,6 +131,18 @@ def _changes_of_learned_rules(
     return changes
 
 
+def _band_conditioning(learned, output, via_inputs):
+    """``M`` of the band of output model ``output`` conditioned on its via-points.
+
+    None where the model has no calibrated band (Eq. (19) as printed).
+    """
+    model = learned.models[output]
+    if model.band_coef is None:
+        return None
+    memberships = learned.memberships(via_inputs)[output, : model.n_rules]
+    return via_conditioning(memberships)
+
+
 def modulate_models(
     learned,
     via_sets,
@@ -203,7 +215,9 @@ def modulate_models(
     for r, change in changes.items():
         model = models[r]
         modulated[r] = model._replace(
-            lower_coef=model.lower_coef + change, upper_coef=model.upper_coef + change
+            lower_coef=model.lower_coef + change,
+            upper_coef=model.upper_coef + change,
+            band_conditioning=_band_conditioning(learned, r, via_sets[r][0]),
         )
     rest = [None if r in changes else via for r, via in enumerate(via_sets)]
     if all(via is None for via in rest):

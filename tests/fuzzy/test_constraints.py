@@ -130,12 +130,13 @@ def test_reduce_rows_merges_duplicates_and_keeps_the_tightest():
 def test_refit_consequents_keeps_antecedents(letter, consequent):
     X, y, groups = letter
     base = _fit(letter, consequent, None)
-    same = refit_consequents(base, X, y)
+    # The demonstrations weigh as in the fit (demonstration_weights_).
+    same = refit_consequents(base, X, y, groups=groups)
     for a, b in zip(base.models_, same.models_, strict=True):
         np.testing.assert_allclose(b.lower_coef, a.lower_coef, rtol=1e-8, atol=1e-8)
         assert b.centers is a.centers
     bounds = [OutputBounds(-2.0, 2.5, output=0)]
-    refitted = refit_consequents(base, X, y, constraints=bounds)
+    refitted = refit_consequents(base, X, y, constraints=bounds, groups=groups)
     direct = _fit(letter, consequent, bounds)
     np.testing.assert_allclose(refitted.predict(X), direct.predict(X), atol=1e-6)
     assert refitted.constraints == bounds and base.constraints is None

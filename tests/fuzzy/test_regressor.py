@@ -116,8 +116,10 @@ def test_global_consequents_minimise_the_training_error(letter):
         m = glob.models_[r]
         _, lw, uw = type2_weights(m, X)
         lo_t, up_t = global_design(np.c_[np.ones(len(X)), X], lw, uw)
+        # Weighted by the fit's demonstration weights.
+        weight = glob.demonstration_weights_[groups]
         residual = y[:, r] - glob.predict(X)[:, r]
-        gradient = (lo_t + up_t) @ residual
+        gradient = (lo_t + up_t) @ (weight * residual)
         assert np.max(np.abs(gradient)) < 1e-6 * np.abs(y[:, r]).sum()
 
 

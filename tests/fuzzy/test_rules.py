@@ -58,7 +58,11 @@ def test_one_sample_and_blocks_equal_one_pass(letter, n_inputs, fuzzifier, padde
     X = _sample_inputs(n_inputs, len(X)) if n_inputs > 1 else X
     models = [
         Type2FuzzyRegressor(
-            k, clusterer=GKClustering(fuzzifier=fuzzifier, tol=1e-2), random_state=0
+            k,
+            clusterer=GKClustering(fuzzifier=fuzzifier, tol=1e-2),
+            # The second input is not a demonstration's own: no robust weights.
+            robust_threshold=None,
+            random_state=0,
         ).fit(X, y, groups=groups)
         for k in ((6, 4) if padded else (6,))
     ]

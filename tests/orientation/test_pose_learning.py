@@ -56,11 +56,15 @@ def test_orientation_error_within_2_degrees_and_1_1_of_gmr(demos, fitted):
     assert error <= 1.1 * gmr_error
 
 
-def test_positions_equal_a_position_only_fit(demos, fitted):
+def test_positions_equal_a_position_only_fit(demos):
+    # Each output model is identified on its own; only the robust demonstration
+    # weights, shared by all outputs, couple them (off here).
     (X, Y, groups), (X_test, _, _) = demos
-    positions = Type2FuzzyRegressor(8, random_state=0).fit(X, Y[:, :3], groups=groups)
+    single = dict(n_clusters=8, robust_threshold=None, random_state=0)
+    poses = pose_primitive(Type2FuzzyRegressor(**single)).fit(X, Y, groups=groups)
+    positions = Type2FuzzyRegressor(**single).fit(X, Y[:, :3], groups=groups)
     assert_allclose(
-        fitted.predict(X_test)[:, :3], positions.predict(X_test), rtol=0, atol=1e-9
+        poses.predict(X_test)[:, :3], positions.predict(X_test), rtol=0, atol=1e-9
     )
 
 

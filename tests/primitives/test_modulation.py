@@ -801,10 +801,12 @@ def test_return_std_with_crisp_via_rules_pinches_at_the_via_points(fitted):
     np.testing.assert_allclose(mean[:, 0], outputs[:, 0])
     np.testing.assert_array_equal(std[:, 0], 0.0)
     assert np.all(std[:, 1] > 0)  # the free output keeps its band
-    # "smooth" keeps the antecedents, and so the learned band.
+    # "smooth" keeps the rules and conditions their band on the via-points: it
+    # closes at them too, and the free output keeps the learned band.
     _, learned = fitted.predict(inputs, return_std=True)
     _, smooth = fitted.modulate(inputs, outputs).predict(inputs, return_std=True)
-    np.testing.assert_allclose(smooth, learned)
+    assert np.all(smooth[:, 0] <= 1e-5 * learned[:, 0])
+    np.testing.assert_allclose(smooth[:, 1], learned[:, 1])
 
 
 def test_single_output_and_two_inputs():
