@@ -29,9 +29,10 @@ Methods: ``T2FMP`` (defaults: calibrated band, robust demonstration weights),
 (``band="paper"``), ``Type-1`` (``membership_spread=0, output_spread=False``, the
 same band and weights), the paper-exact T2FMP and Type-1 (``PAPER_PARAMETERS``),
 ``GMR``, ``KMP`` (defaults relative to the data), ``ProMP`` (movement_primitives),
-and ``GMR + MAPIE`` (MAPIE's ``CrossConformalRegressor``, CV+ with
+``GMR + MAPIE`` (MAPIE's ``CrossConformalRegressor``, CV+ with
 ``GroupKFold(5)`` over the demonstrations, absolute residual score, one regressor
-per output; extra ``bench``).
+per output; extra ``bench``), and ``T2FMP (bad demos dropped)``, the default fitted
+without the bad demonstrations: what a perfect detector of them would give.
 
 Also: the fit time of the default T2FMP against ``GaussianMixture(8)`` on letter G
 (12 demonstrations) in the same run; the leave-one-out residuals of the closed form
@@ -98,7 +99,12 @@ METHODS = {
     "KMP": lambda seed: KMPRegressor(N_COMPONENTS, random_state=seed),
     "ProMP": lambda seed: ProMPRegressor(),
     "GMR + MAPIE": None,
+    "T2FMP (bad demos dropped)": _t2fmp(),
 }
+
+#: The methods fitted without the bad demonstrations (what a perfect detector of
+#: them would give).
+WITHOUT_BAD = {"T2FMP (bad demos dropped)"}
 QUICK_METHODS = ["T2FMP", "Type-1", "T2FMP (paper-exact)", "GMR"]
 
 
@@ -172,9 +178,12 @@ def corrupted(demos, condition, rng):
     return y, set(bad.tolist())
 
 
-def _fold(method, factory, X, y, groups, held, seed):
-    """Fit on every demonstration but ``held``; mean, intervals and fit time."""
+def _fold(method, factory, X, y, groups, held, seed, bad=()):
+    """Fit on every demonstration but ``held`` (and ``bad`` for the methods of
+    :data:`WITHOUT_BAD`); mean, intervals and fit time."""
     train = groups != held
+    if method in WITHOUT_BAD:
+        train &= ~np.isin(groups, list(bad))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
         warnings.simplefilter("ignore", UserWarning)  # the discarded-demo warning
@@ -182,11 +191,11 @@ def _fold(method, factory, X, y, groups, held, seed):
         if method == "GMR + MAPIE":
             model = _MapieGMR(seed).fit(X[train], y[train], groups[train])
             elapsed = time.perf_counter() - start
-            mean, i80, i95 = model.intervals(X[~train])
+            mean, i80, i95 = model.intervals(X[groups == held])
             return mean, i80, i95, elapsed, None
         model = factory(seed).fit(X[train], y[train], groups=groups[train])
         elapsed = time.perf_counter() - start
-    mean, std = model.predict(X[~train], return_std=True)
+    mean, std = model.predict(X[groups == held], return_std=True)
     i80 = (mean - Z80 * std, mean + Z80 * std)
     i95 = (mean - Z95 * std, mean + Z95 * std)
     weights = getattr(model, "demonstration_weights_", None)
@@ -211,7 +220,7 @@ def evaluate_letter(letter, index, condition, methods, seed, quick):
         bad_weights, good_weights = [], []
         for held in held_out:
             mean, i80, i95, elapsed, weights = _fold(
-                method, METHODS[method], X, y, groups, held, seed
+                method, METHODS[method], X, y, groups, held, seed, bad
             )
             rows_held = groups == held
             target = y[rows_held]
@@ -223,7 +232,7 @@ def evaluate_letter(letter, index, condition, methods, seed, quick):
             parts["W95"].append(w95)
             parts["fit"].append(elapsed)
             if weights is not None:
-                bad_weights += [weights[b] for b in bad]
+                bad_weights += [weights[b] for b in bad if b in weights]
                 good_weights += [w for g, w in weights.items() if g not in bad]
         rows.append(
             {

@@ -10,6 +10,7 @@ from ..cluster import GKClustering
 from ..datasets import make_letter_demos
 from ..fuzzy import PAPER_PARAMETERS, Type2FuzzyRegressor
 from ..metrics import (
+    band_coverage,
     demonstration_median,
     refinement_test,
     rms_acceleration,
@@ -80,6 +81,30 @@ def clustering_section(context):
     return "Gustafson-Kessel clustering of letter demonstrations", table, notes
 
 
+def held_out_band(model, X, y, groups):
+    """Coverage of the ±1.96σ band and Et on held-out demonstrations.
+
+    Leave-one-demonstration-out: each demonstration predicted at its own inputs by
+    a clone of ``model`` fitted on the others.
+
+    Returns
+    -------
+    coverage, error : float
+        The fraction of held-out values within ±1.96σ (95 % for a calibrated
+        band) and the mean held-out Et.
+    """
+    from sklearn.base import clone
+
+    covered, errors = [], []
+    for held in np.unique(groups):
+        train = groups != held
+        fold = clone(model).fit(X[train], y[train], groups=groups[train])
+        mean, std = fold.predict(X[~train], return_std=True)
+        covered.append(band_coverage(y[~train], mean, std))
+        errors.append(trajectory_error(y[~train], mean))
+    return float(np.mean(covered)), float(np.mean(errors))
+
+
 def reproduction_section(context):
     """Learn a letter with the T2FMP and its variants: Tc, Et, St (Table IV)."""
     X, y, groups = make_letter_demos(
@@ -93,6 +118,7 @@ def reproduction_section(context):
     }
     models["GMR"] = GMRRegressor(8, random_state=context.seed)
     for name, model in models.items():
+        coverage, held_out_error = held_out_band(model, X, y, groups)
         start = time.perf_counter()
         model.fit(X, y, groups=groups)
         elapsed = time.perf_counter() - start
@@ -102,6 +128,8 @@ def reproduction_section(context):
         rows[name] = {
             "Tc [ms]": 1e3 * elapsed,
             "Et": trajectory_error(y, trajectory, groups=groups),
+            "held-out Et": held_out_error,
+            "held-out 95 % band": coverage,
             "St": smoothness(trajectory),
             "RMS acc": refined.acceleration,
             "RMS jerk": refined.jerk,
@@ -111,6 +139,8 @@ def reproduction_section(context):
     rows["pointwise median (Et floor)"] = {
         "Tc [ms]": np.nan,
         "Et": trajectory_error(y, median, groups=groups),
+        "held-out Et": np.nan,
+        "held-out 95 % band": np.nan,
         "St": smoothness(median),
         "RMS acc": rms_acceleration(median, t),
         "RMS jerk": rms_jerk(median, t),
@@ -120,7 +150,11 @@ def reproduction_section(context):
     table.index.name = "model"
     notes = (
         f"12 embedded demonstrations of {context.letter}, 8 rules per output (GMR: 8 "
-        "components). Et: mean distance to the demonstrations; St: the paper's "
+        "components). Et: mean distance to the demonstrations; held-out Et and "
+        "held-out 95 % band: leave-one-demonstration-out, the mean distance to the "
+        "held-out demonstration and the share of its values within ±1.96σ of "
+        "predict(X, return_std=True) (0.95 for a band that means what it says: the "
+        "T2FMP's calibrated band; the paper-exact rows draw Eq. (19)); St: the paper's "
         "smoothness (mean squared step, lower is smoother); RMS acc and RMS jerk of "
         "the trajectory on 4 000 time steps; v-step ratio: how much the largest "
         "velocity step shrinks from 1 000 to 4 000 time steps (about 4 for a smooth "
@@ -140,15 +174,16 @@ def reproduction_section(context):
         axes[0].plot(mean[:, 0], mean[:, 1], "r-", lw=2, label="T2FMP")
         axes[0].set(title=f"letter {context.letter}", xlabel="x", ylabel="y")
         axes[0].legend(loc="best")
+        coverage = rows["T2FMP"]["held-out 95 % band"]
         for r, label in enumerate("xy"):
             ax = axes[r + 1]
             ax.fill_between(
                 t[:, 0],
-                mean[:, r] - 2 * std[:, r],
-                mean[:, r] + 2 * std[:, r],
+                mean[:, r] - 1.96 * std[:, r],
+                mean[:, r] + 1.96 * std[:, r],
                 color="g",
                 alpha=0.25,
-                label="±2 std, Eq. (19)",
+                label=f"±1.96σ, calibrated (held-out: {100 * coverage:.0f} % inside)",
             )
             ax.plot(t[:, 0], mean[:, r], "r-", lw=2)
             ax.set(xlabel="t [s]", ylabel=label)

@@ -203,10 +203,15 @@ class TrajectoryModulator(
     constraints on the output; otherwise crisp via rules, whose membership damps
     the interval spreads of every rule by ``1 - μ``. Choice of Eq. (22)
     (EQUATIONS.md, 11.2), of ``smoothing``, ``via_width`` and ``ζ``: measured on
-    the letters in ``benchmarks/results/modulation.md``. The band of Eq. (19)
-    (``predict(X, return_std=True)``) is that of the modulated models: the via
-    rules carry no output variance, so it pinches at each via-point with crisp
-    via rules; ``"smooth"`` keeps the learned band.
+    the letters in ``benchmarks/results/modulation.md``. The band
+    (``predict(X, return_std=True)``) closes at every via-point, which the
+    trajectory meets exactly, as KMP's does with a via-point variance of zero:
+    with ``"smooth"`` the learned band is conditioned on the via-points, as a
+    Gaussian process whose correlations are the rules' normalised memberships
+    (:func:`~t2fmp_sklearn.fuzzy.via_conditioning`), so it opens again over the
+    rules' ranges of influence; crisp via rules carry no variance of their own.
+    A primitive with ``band="paper"`` keeps Eq. (19)'s band of the modulated
+    models.
 
     Every least-squares problem is solved on standardised inputs with local models
     centred at their rules, so moving the time origin (to epoch seconds, say) or
