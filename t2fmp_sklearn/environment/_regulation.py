@@ -158,8 +158,7 @@ class ChangeBasis:
         designs : list of ndarray of shape (n, n_rules_r * 2 * (n_inputs + 1))
             Columns ordered (rule, lower or upper, coefficient).
         """
-        _, bounds, totals = self.regressor.rules_.intervals(X)
-        weights = 0.5 * bounds / totals  # (2, n_models, n_rules_max, n)
+        weights = 0.5 * self.regressor.rules_.interval_weights(X)[1]  # (2, R, L, n)
         z = np.c_[np.ones(X.shape[0]), (X - self.mean) / self.scale]
         return [
             (

@@ -140,30 +140,17 @@ class RulesEvaluator(Evaluator):
         The fitted rules, Eqs. (15)-(19).
     """
 
-    def __init__(self, header, rules, input_units):
+    def __init__(self, header, rules):
         super().__init__(header)
         self.rules = rules
-        self._input_units = input_units
-        self._stack = rules.stack  # packed once, at load
-
-    def predict(self, X):
-        """:meth:`Evaluator.predict`, straight to the packed rules."""
-        # The shortest way through (one time step of a control loop): no list of
-        # derivatives, the packed rules at hand.
-        X = self._inputs(X)
-        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            y = self._stack.predict(X)
-        if not _all_finite(y):
-            _finite([y], X)  # raises
-        return y[:, 0] if self._single_output else y
+        rules.pack()  # every path packed at load, none in the control loop
 
     def _evaluate(self, X, order):
+        row = self.rules.predict_one(X, order)  # a control loop's step: finite
+        if row is not None:
+            return row
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            if order == 0:
-                return _finite([self._stack.predict(X)], X)
-            derivatives = self.rules.predict_derivatives(
-                X, order, input_units=self._input_units
-            )
+            derivatives = self.rules.predict_derivatives(X, order)
         return _finite(derivatives, X)
 
 
@@ -185,9 +172,8 @@ class SuperpositionEvaluator(Evaluator):
         self._keypoints = keypoints
 
     def _evaluate(self, X, order):
-        stack = self.rules.stack
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            parts = stack.predict_derivatives(X, order) if order else [stack.predict(X)]
+            parts = self.rules.predict_derivatives(X, order)
         shape = (X.shape[0], self._n_candidates, self.n_outputs_)
         candidates = [
             np.moveaxis(part.reshape(shape + part.shape[2:]), 1, 0) for part in parts
@@ -269,9 +255,9 @@ def load_evaluator(path):
             "O": int(header["n_outputs"]),
         }
         return GMREvaluator(header, checked_fields(arrays, GMR_FIELDS, "gmr/", sizes))
-    rules = rules_from_arrays(header, arrays)
+    rules = rules_from_arrays(header, arrays, _input_units(header, arrays))
     if kind == "rules":
-        return RulesEvaluator(header, rules, _input_units(header, arrays))
+        return RulesEvaluator(header, rules)
     sizes = {"K": int(header["n_keypoints"]), "I": rules.n_inputs}
     sizes["O"] = int(header["n_outputs"])
     keypoints = checked_fields(arrays, SUPERPOSITION_FIELDS, "", sizes)

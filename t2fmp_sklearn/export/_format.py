@@ -118,8 +118,9 @@ def rules_to_arrays(rules):
     return models, arrays
 
 
-def rules_from_arrays(header, arrays):
-    """The :class:`~t2fmp_sklearn.fuzzy.RuleSet` stored by :func:`rules_to_arrays`."""
+def rules_from_arrays(header, arrays, input_units=None):
+    """The :class:`~t2fmp_sklearn.fuzzy.RuleSet` stored by :func:`rules_to_arrays`,
+    on the given input units."""
     models = []
     for r, entry in enumerate(header["models"]):
         sizes = {"L": int(entry["n_rules"]), "I": int(header["n_features_in"])}
@@ -135,7 +136,7 @@ def rules_from_arrays(header, arrays):
                 interval=str(entry["interval"]),
             )
         )
-    return RuleSet(models)
+    return RuleSet(models, input_units)
 
 
 def checked_fields(arrays, fields, prefix, sizes):

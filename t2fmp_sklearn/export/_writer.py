@@ -17,7 +17,7 @@ from ._format import GMR_FIELDS, rules_to_arrays, write_model_file
 def _rules_content(estimator):
     """Header entries and arrays of an estimator that reproduces its ``rules_``."""
     models, arrays = rules_to_arrays(estimator.rules_)
-    units = getattr(estimator, "_input_units", None)
+    units = estimator.rules_.input_units
     if units is not None:
         arrays["input_units/mean"], arrays["input_units/scale"] = units
     header = {

@@ -6,6 +6,7 @@ __getattr__, __dir__, __all__ = attach(
     __name__,
     {
         "._band": ["band_variance", "via_conditioning"],
+        "._blend": ["blend", "interval_weights"],
         "._consequents": ["global_consequents", "local_consequents"],
         "._constraints": [
             "LinearConstraint",

@@ -37,12 +37,6 @@ import numpy as np
 from scipy.optimize import nnls
 
 from ._consequents import _solve_spd, cholesky_objective
-from ._derivatives import (
-    bound_derivatives,
-    membership_derivatives,
-    normalized_derivatives,
-    proportional_weight_gradients,
-)
 from ._model import output_spread
 from ._stack import ModelStack
 
@@ -125,7 +119,7 @@ class ConsequentProblem:
             else list(zip(starts, np.append(starts[1:], n_samples), strict=True))
         )
         self.counts = np.array([b - a for a, b in self.segments])
-        mu, w, gw = _weights_and_gradients(ModelStack([model]), Z)
+        mu, w, gw, _ = ModelStack([model]).interval_weights(Z, 1)
         self.input_memberships = mu[0]  # (L, n): Eq. (15), for the band
         # Centre and spread weights of Eq. (18), ½ (ω_up ± ω_lo), and gradients.
         self._weights = np.stack([w[1, 0] + w[0, 0], w[1, 0] - w[0, 0]]) * 0.5
@@ -350,17 +344,6 @@ class ConsequentProblem:
         if weights is None or self.starts is None:
             return self.sample_weight
         return self.sample_weight * np.repeat(weights, self.counts)
-
-
-def _weights_and_gradients(stack, Z):
-    """Type-1 memberships, interval weights and their gradients at ``Z``."""
-    fast = proportional_weight_gradients(stack, Z)
-    if fast is not None:
-        return fast
-    mu, gmu, _ = membership_derivatives(stack, Z, 1)
-    bounds = bound_derivatives(stack, mu, gmu, None, 1)
-    w, gw, _ = normalized_derivatives(*bounds[:2], None, 1)
-    return mu, w, gw
 
 
 def _regularised(gram):

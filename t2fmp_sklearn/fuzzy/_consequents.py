@@ -106,7 +106,7 @@ def curvature_design(model, grid, mean, scale):
     """
     n_grid, n_inputs = grid.shape
     stack = ModelStack([model])
-    w, gw, Hw = (a[:, 0] for a in stack.weight_derivatives(grid, order=2))
+    w, gw, Hw = (a[:, 0] for a in stack.interval_weights(grid, 2)[1:])
     gw = gw * scale[None, None, :, None]  # d/dz = scale · d/ds
     Hw = Hw * (scale[:, None] * scale[None, :])[None, None, :, :, None]
     z = (grid - mean) / scale

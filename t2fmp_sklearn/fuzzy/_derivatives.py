@@ -20,12 +20,13 @@ models ``r``, rules ``l`` and samples ``n`` (samples last, as in
 4. the type-reduced output ``y = ½ Σ_b Σ_l ω_bl (a_bl · [1; s])``.
 
 Arrays: gradients carry an input axis ``i`` before the samples, ``(..., I, n)``;
-Hessians two, ``(..., I, I, n)``.
+Hessians two, ``(..., I, I, n)``. These are the stages of the staged path of the
+blend kernel (:mod:`~t2fmp_sklearn.fuzzy._blend`), which contracts the weights
+with the coefficients (stage 4) and holds the packed path of the affine models.
 """
 
 import numpy as np
 
-from .._fuzzy_math import membership_ratios
 from ._intervals import LOWER_FLOOR, undamped_bounds
 
 #: Relative distance floor of the memberships' derivatives for ``m > 2``.
@@ -255,117 +256,3 @@ def normalized_derivatives(bounds, gbounds, Hbounds, order):
         ..., None, :
     ]
     return w, gw, Hw
-
-
-def weight_derivatives(stack, X, order):
-    """Normalised lower and upper weights of Eq. (18) and their input derivatives.
-
-    Stages 1-3 of the module notes; the parameters are those of
-    :func:`membership_derivatives`.
-
-    Returns
-    -------
-    weights : ndarray of shape (2, n_models, n_rules_max, n_samples)
-        Each sums to one over the rules.
-    gradients : ndarray of shape (2, n_models, n_rules_max, n_inputs, n_samples)
-        or None
-    hessians : ndarray of shape (2, n_models, n_rules_max, n_inputs, n_inputs,
-        n_samples) or None
-    """
-    mu, gmu, Hmu = membership_derivatives(stack, X, order)
-    bounds = bound_derivatives(stack, mu, gmu, Hmu, order)
-    return normalized_derivatives(*bounds, order)
-
-
-def output_derivatives(stack, X, order):
-    """The reproduction of every model and its gradient and Hessian in the input.
-
-    ``y = ½ Σ_b Σ_l ω_bl f_bl`` with ``f_bl = a_bl · [1; s]``;
-    ``∇y = ½ Σ (∇ω f + ω a_s)``; ``∇²y = ½ Σ (∇²ω f + ∇ω a_sᵀ + a_s ∇ωᵀ)`` with
-    ``a_s`` the slopes.
-
-    Returns
-    -------
-    derivatives : list of ndarray
-        ``[y]`` of shape (n_samples, n_models), then ``dy`` of shape (n_samples,
-        n_models, n_inputs) and ``d2y`` of shape (n_samples, n_models, n_inputs,
-        n_inputs) up to ``order``.
-    """
-    w, gw, Hw = weight_derivatives(stack, X, order)
-    coef = stack.coef_t  # (2, R, p, L)
-    local = coef[:, :, 0, :, None] + np.einsum("bril,ni->brln", coef[:, :, 1:, :], X)
-    y = 0.5 * np.einsum("brln,brln->rn", w, local)
-    result = [y.T]
-    if order:
-        slopes = coef[:, :, 1:, :]  # (2, R, I, L)
-        gy = 0.5 * (
-            np.einsum("brlin,brln->rin", gw, local)
-            + np.einsum("brln,bril->rin", w, slopes)
-        )
-        result.append(gy.transpose(2, 0, 1))
-    if order > 1:
-        cross = np.einsum("brlin,brkl->rikn", gw, slopes)
-        Hy = 0.5 * (
-            np.einsum("brlikn,brln->rikn", Hw, local) + cross + cross.swapaxes(1, 2)
-        )
-        result.append(Hy.transpose(3, 0, 1, 2))
-    return result
-
-
-def proportional_weight_gradients(stack, X):
-    """Memberships, interval weights and their gradients, for proportional models.
-
-    :func:`membership_derivatives`, :func:`bound_derivatives` and
-    :func:`normalized_derivatives` to first order, in fewer passes, where they
-    simplify: every model with proportional intervals, no pinned rule, one
-    fuzzifier and softened (positive) distances. Then ``μ_l ∝ D_l^(-q)``, so
-    ``∇μ_l = q μ_l (Σ_k μ_k ∇D_k / D_k - ∇D_l / D_l)``, and the bounds ``g_b μ +
-    o_b`` are affine in ``μ`` (``g = 1 - Δμ``, plus the floor of the lower one;
-    ``o = Δμ`` for the upper one), so ``∇ω_b = (g_b ∇μ - ω_b Σ_l g_bl ∇μ_l) / Σ_l
-    b_bl``.
-
-    Parameters
-    ----------
-    stack : ModelStack
-    X : ndarray of shape (n_samples, n_inputs)
-
-    Returns
-    -------
-    result : tuple of (mu, w, gw) or None
-        ``mu`` of shape (n_models, n_rules_max, n_samples), ``w`` of shape (2,
-        n_models, n_rules_max, n_samples) and ``gw`` of shape (2, n_models,
-        n_rules_max, n_inputs, n_samples); None where the simplification does not
-        apply (use the general functions).
-    """
-    kinds = stack.kind_groups()
-    if (
-        stack.any_pinned
-        or not stack.positive_distances
-        or np.ndim(stack.exponent)
-        or len(kinds) != 1
-        or kinds[0][0] != "proportional"
-    ):
-        return None
-    R, L = stack.shape
-    real = stack.real
-    z = (stack.projection @ X.T - stack.offsets).reshape(R, L, stack.n_inputs, -1)
-    z = np.where(real[:, :, None, None], z, 0.0)
-    D = np.where(real[:, :, None], np.einsum("rlin,rlin->rln", z, z), np.inf)
-    D += stack.softening
-    gD = 2.0 * np.einsum("rlji,rljn->rlin", stack.factors_t, z)
-    q = float(stack.exponent)
-    mu = membership_ratios(D, q, positive=True)
-    mu /= mu.sum(axis=1, keepdims=True)
-    glog = gD / D[:, :, None, :]
-    mean = np.einsum("rln,rlin->rin", mu, glog)[:, None]
-    gmu = q * mu[:, :, None, :] * (mean - glog)
-    gain = 1.0 - stack.spread  # (R, L, 1)
-    gains = np.stack([gain + LOWER_FLOOR, gain])  # (2, R, L, 1)
-    offsets = np.stack([np.zeros_like(gain), stack.spread])
-    bounds = gains * mu + offsets
-    totals = bounds.sum(axis=2, keepdims=True)
-    w = bounds / totals
-    gbounds = gains[..., None] * gmu  # (2, R, L, I, n)
-    gtotals = gbounds.sum(axis=2, keepdims=True)
-    gw = (gbounds - w[..., None, :] * gtotals) / totals[..., None, :]
-    return mu, w, gw

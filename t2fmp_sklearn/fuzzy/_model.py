@@ -222,8 +222,7 @@ def type2_weights(model, X):
     memberships, lower_weights, upper_weights : ndarray of shape (n_rules, n_samples)
         The weights of each sample sum to one.
     """
-    memberships, bounds, totals = ModelStack([model]).intervals(X)
-    weights = bounds / totals
+    memberships, weights, _, _ = ModelStack([model]).interval_weights(X)
     return memberships[0], weights[0, 0], weights[1, 0]
 
 

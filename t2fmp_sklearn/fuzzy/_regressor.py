@@ -126,7 +126,6 @@ _FIT_METADATA = (
     "demonstration_labels_",
     "band_scale_",
     "_single_output",
-    "_input_units",
     "alignment_reference_",
     "alignment_warps_",
 )
@@ -614,8 +613,7 @@ class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
         models, n_iter, units, weights, ratios, scales = fitted
         if weights is not None:
             warn_discarded(weights, ratios, np.unique(groups).tolist())
-        self.rules_ = RuleSet(models)
-        self._input_units = (units.x_mean, units.x_scale)
+        self.rules_ = RuleSet(models, input_units=(units.x_mean, units.x_scale))
         self.membership_spread_ = np.array([m.membership_spread for m in models])
         self.n_iter_ = np.array(n_iter)
         self.demonstration_weights_ = weights

@@ -33,14 +33,9 @@ class RuleSetMixin(MultiOutputMixin):
     Gives :meth:`predict` (Eqs. (15)-(19)), :meth:`predict_derivatives`, the
     read-only ``models_`` and the tags of a multi-output regressor to the T2FMP and
     the estimators that wrap one. At fit the estimator sets ``rules_``,
-    ``n_features_in_`` (through ``validate_data``), ``_single_output`` (whether
-    ``y`` was 1-D) and, to take the derivatives on standardised inputs,
-    ``_input_units``, the ``(mean, scale)`` of its training inputs.
+    ``n_features_in_`` (through ``validate_data``) and ``_single_output``
+    (whether ``y`` was 1-D).
     """
-
-    #: ``(mean, scale)`` of the inputs on which the derivatives are taken, or None
-    #: for the units of the inputs.
-    _input_units = None
 
     @property
     def models_(self):
@@ -67,7 +62,7 @@ class RuleSetMixin(MultiOutputMixin):
         check_is_fitted(self, "rules_")  # the fitted value (cheaper than a scan)
         X = validate_data(self, X, dtype=np.float64, reset=False)
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            result = self.rules_.predict(X, return_std, input_units=self._input_units)
+            result = self.rules_.predict(X, return_std)
         _check_finite_result(result if return_std else [result], X)
         if self._single_output:
             return (result[0][:, 0], result[1][:, 0]) if return_std else result[:, 0]
@@ -96,8 +91,6 @@ class RuleSetMixin(MultiOutputMixin):
         X = validate_data(self, X, dtype=np.float64, reset=False)
         order = check_order(order)
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            derivatives = self.rules_.predict_derivatives(
-                X, order, input_units=self._input_units
-            )
+            derivatives = self.rules_.predict_derivatives(X, order)
         _check_finite_result(derivatives, X)
         return derivatives

@@ -28,7 +28,16 @@ class RuleSet:
     Parameters
     ----------
     models : sequence of Type2FuzzyModel
-        One model per output (at least one), all on the same inputs.
+        One model per output (at least one), all on the same inputs, in the units
+        of the data.
+    input_units : tuple (mean, scale) of ndarray of shape (n_inputs,) or None, \
+            default=None
+        The standardisation ``z = (s - mean) / scale`` of the inputs (those of the
+        training data): every reproduction is computed on ``z``, with the models
+        mapped there exactly, so that its terms (``1 / D²`` and the like) neither
+        over- nor underflow in units far from 1 (1e-100 or 1e100 s) where the
+        outputs and derivatives themselves fit in float64. None: the inputs as
+        given.
 
     Attributes
     ----------
@@ -38,6 +47,8 @@ class RuleSet:
         Number of models.
     n_inputs : int
         Number of inputs ``I`` of every model.
+    input_units : tuple (mean, scale) or None
+        The standardisation of the inputs.
 
     See Also
     --------
@@ -58,7 +69,7 @@ class RuleSet:
     1
     """
 
-    def __init__(self, models):
+    def __init__(self, models, input_units=None):
         models = tuple(models)
         if not models or not all(isinstance(m, Type2FuzzyModel) for m in models):
             raise TypeError(
@@ -71,14 +82,26 @@ class RuleSet:
                 f"The models of a RuleSet share their inputs; got models on "
                 f"{sorted(n_inputs)} inputs."
             )
+        if input_units is not None:
+            mean, scale = (np.asarray(a, dtype=np.float64) for a in input_units)
+            if mean.shape != (n_inputs.pop(),) or mean.shape != scale.shape:
+                raise ValueError(
+                    "input_units must be (mean, scale) of one value per input."
+                )
+            input_units = (mean, scale)
         self._models = models
+        self._units = input_units
         self._stack = None
-        self._standard = None  # (input units, stack on standardised inputs)
 
     @property
     def models(self):
         """The model of each output, a tuple."""
         return self._models
+
+    @property
+    def input_units(self):
+        """``(mean, scale)`` of the inputs' standardisation, or None."""
+        return self._units
 
     @property
     def n_outputs(self):
@@ -92,10 +115,37 @@ class RuleSet:
 
     @property
     def stack(self):
-        """The models packed for the reproduction (:class:`ModelStack`), built once."""
+        """The models packed for the reproduction (:class:`ModelStack`), on the
+        standardised inputs, built once."""
         if self._stack is None:
-            self._stack = ModelStack(self._models)
+            self._stack = ModelStack(self.standard_models(), input_units=self._units)
         return self._stack
+
+    def pack(self):
+        """Build every packed array now (the stack, the one-sample and one-input
+        paths), so that no first call pays for them (a control loop's first
+        step). Returns this rule set."""
+        stack = self.stack
+        if stack.packed.size:
+            stack.packed_blend.row()
+            stack.packed_blend.line()
+            _ = stack.line_row
+        return self
+
+    def standard_models(self):
+        """The models on the standardised inputs ``z`` (the models themselves
+        without ``input_units``)."""
+        if self._units is None:
+            return self._models
+        mean, scale = self._units
+        return tuple(inputs_to_standard(m, mean, scale) for m in self._models)
+
+    def standardise(self, X):
+        """The inputs ``z = (X - mean) / scale`` on which the stack runs."""
+        if self._units is None:
+            return X
+        mean, scale = self._units
+        return (X - mean) / scale
 
     def __len__(self):
         return len(self._models)
@@ -115,17 +165,18 @@ class RuleSet:
 
     def __getstate__(self):
         # The packed arrays are a cache: rebuilt on first use after unpickling.
-        return {"_models": self._models}
+        return {"_models": self._models, "_units": self._units}
 
     def __setstate__(self, state):
         self._models = state["_models"]
+        self._units = state.get("_units")
         self._stack = None
-        self._standard = None
 
     # -- new rule sets --------------------------------------------------------------
 
     def with_models(self, models):
-        """A new rule set of the given models (this one is not changed).
+        """A new rule set of the given models, on these inputs (this one is not
+        changed).
 
         Parameters
         ----------
@@ -135,7 +186,7 @@ class RuleSet:
         -------
         rules : RuleSet
         """
-        return RuleSet(models)
+        return RuleSet(models, self._units)
 
     def with_coefficients(self, models):
         """A new rule set of models that differ from these in their coefficients.
@@ -155,9 +206,14 @@ class RuleSet:
         -------
         rules : RuleSet
         """
-        rules = RuleSet(models)
-        rules._stack = self.stack.with_coefficients(rules.models)
+        rules = RuleSet(models, self._units)
+        rules.share_antecedents(self)
         return rules
+
+    def share_antecedents(self, other):
+        """Pack this rule set on the antecedent arrays of ``other``'s stack (the
+        same rules, other coefficients): :meth:`with_coefficients`."""
+        self._stack = other.stack.with_coefficients(self.standard_models())
 
     @classmethod
     def concatenate(cls, rule_sets):
@@ -166,18 +222,20 @@ class RuleSet:
         Parameters
         ----------
         rule_sets : sequence of RuleSet
-            On the same inputs.
+            On the same inputs; the input units of the first are kept.
 
         Returns
         -------
         rules : RuleSet
             ``n_outputs`` is the sum of theirs.
         """
-        return cls([model for rules in rule_sets for model in rules.models])
+        rule_sets = list(rule_sets)
+        models = [model for rules in rule_sets for model in rules.models]
+        return cls(models, rule_sets[0].input_units)
 
     # -- reproduction ---------------------------------------------------------------
 
-    def predict(self, X, return_std=False, *, input_units=None):
+    def predict(self, X, return_std=False):
         """Outputs of every model, Eqs. (15)-(18), and their bands.
 
         Parameters
@@ -188,55 +246,43 @@ class RuleSet:
             Also return the band of every model: the calibrated one
             (:mod:`~t2fmp_sklearn.fuzzy._band`) where the model has one, else
             ``sqrt(Σ_l μ_l(s) f_l)`` of Eq. (19).
-        input_units : tuple (mean, scale) or None, default=None
-            Where the calibrated band takes the slopes of the reproduction
-            (:meth:`predict_derivatives`).
 
         Returns
         -------
         y : ndarray of shape (n_samples, n_outputs)
         std : ndarray of shape (n_samples, n_outputs), only if ``return_std``
         """
-        if X.shape[0] <= self.stack.block_rows():
-            return self._predict(X, return_std, input_units)
+        stack = self.stack
+        if not return_std and X.shape[0] == 1:
+            row = self.predict_one(X, 0)  # one time step of a control loop
+            if row is not None:
+                return row[0]
+        Z = self.standardise(X)
+        if X.shape[0] <= stack.block_rows():
+            return self._predict(stack, Z, return_std)
         with single_blas_thread():  # many small products: one BLAS thread
-            return self._predict(X, return_std, input_units)
+            return self._predict(stack, Z, return_std)
 
-    def _predict(self, X, return_std, input_units):
-        """:meth:`predict` (the thread limit set by the caller)."""
-        result = self.stack.predict(X, return_std)
-        if return_std and self.has_calibrated_band:
-            result = result[0], self._calibrated_std(X, result[1], input_units)
-        return result
-
-    @property
-    def has_calibrated_band(self):
-        """Whether some model has a calibrated band (``band_coef``)."""
-        return any(m.band_coef is not None for m in self._models)
-
-    def _calibrated_std(self, X, std, input_units):
-        """``std`` with the columns of the calibrated models replaced."""
-        if input_units is None:
-            stack, Z = self.stack, X
-        else:
-            mean, scale = input_units
-            stack, Z = self._standard_stack(mean, scale), (X - mean) / scale
-        gradients = stack.predict_derivatives(Z, 1)[1]  # (n, R, I)
-        memberships = stack.memberships(Z)  # invariant under the standardisation
-        std = std.copy()
-        for r, model in enumerate(stack.models):
-            if model.band_coef is None:
-                continue
-            variance = band_variance(
-                memberships[r, : model.n_rules],
-                gradients[:, r],
-                model.band_coef,
-                model.band_conditioning,
+    def _predict(self, stack, Z, return_std):
+        """:meth:`predict` on standardised inputs (the thread limit set)."""
+        if not return_std:
+            return stack.predict_derivatives(Z, 0)[0]
+        calibrated = [r for r, m in enumerate(stack.models) if m.band_coef is not None]
+        y, gradients, mu = stack.evaluate(Z, 1 if calibrated else 0, memberships=True)
+        std = np.sqrt(np.sum(mu * stack.variance, axis=1)).T  # Eq. (19)
+        for r in calibrated:
+            model = stack.models[r]
+            std[:, r] = np.sqrt(
+                band_variance(
+                    mu[r, : model.n_rules],
+                    gradients[:, r],
+                    model.band_coef,
+                    model.band_conditioning,
+                )
             )
-            std[:, r] = np.sqrt(variance)
-        return std
+        return y, std
 
-    def predict_derivatives(self, X, order=2, *, input_units=None):
+    def predict_derivatives(self, X, order=2):
         """Outputs of every model and their derivatives in the inputs, analytic.
 
         Parameters
@@ -245,13 +291,6 @@ class RuleSet:
             Finite inputs (not validated).
         order : {0, 1, 2}, default=2
             Highest derivative order.
-        input_units : tuple (mean, scale) of ndarray of shape (n_inputs,) or None, \
-                default=None
-            Compute the derivatives on ``z = (X - mean) / scale``, with the models
-            mapped there exactly, and back by the chain rule: their terms
-            (``1 / D²`` and the like) would over- or underflow in units far from 1
-            (1e-100 or 1e100 s) although the derivatives themselves fit in float64.
-            None computes in the units of ``X``.
 
         Returns
         -------
@@ -260,25 +299,44 @@ class RuleSet:
             n_outputs, n_inputs) and ``d2Y`` of shape (n_samples, n_outputs,
             n_inputs, n_inputs), up to ``order``.
         """
-        if input_units is None:
-            return self.stack.predict_derivatives(X, order)
-        mean, scale = input_units
-        stack = self._standard_stack(mean, scale)
-        derivatives = stack.predict_derivatives((X - mean) / scale, order)
+        stack = self.stack
+        if X.shape[0] == 1:
+            row = self.predict_one(X, order)  # already in the data's units
+            if row is not None:
+                return row
+        derivatives = stack.predict_derivatives(self.standardise(X), order)
+        if self._units is None:
+            return derivatives
         # d/ds = d/dz / σ: the chain rule through the standardisation.
+        scale = self._units[1]
         if order > 0:
             derivatives[1] = derivatives[1] / scale
         if order > 1:
             derivatives[2] = derivatives[2] / np.outer(scale, scale)
         return derivatives
 
-    def _standard_stack(self, mean, scale):
-        """The models on the inputs ``(s - mean) / scale``, packed, kept for reuse."""
-        key = (np.asarray(mean).tobytes(), np.asarray(scale).tobytes())
-        if self._standard is None or self._standard[0] != key:
-            models = [inputs_to_standard(m, mean, scale) for m in self._models]
-            self._standard = (key, ModelStack(models))
-        return self._standard[1]
+    def predict_one(self, X, order=0):
+        """:meth:`predict_derivatives` of one sample by the one-sample path, or None.
+
+        The path of a control loop's time step (one input, every model on the
+        packed path of the blend kernel): the outputs and derivatives in the data's
+        units, finite, or None where the path does not apply or gives a value that
+        is not finite (then :meth:`predict_derivatives` takes the general path and
+        its checks). Nothing is validated.
+
+        Parameters
+        ----------
+        X : ndarray of shape (1, n_inputs)
+        order : {0, 1, 2}, default=0
+
+        Returns
+        -------
+        derivatives : list of ndarray or None
+        """
+        row = self.stack.line_row
+        if row is None or X.shape[0] != 1:
+            return None
+        return row.evaluate(float(X[0, 0]), order)
 
     def memberships(self, X):
         """Type-1 memberships of Eq. (15): :meth:`ModelStack.memberships`.
@@ -292,18 +350,28 @@ class RuleSet:
         memberships : ndarray of shape (n_outputs, n_rules_max, n_samples)
             Zero for the padding of models with fewer rules.
         """
-        return self.stack.memberships(X)
+        return self.stack.memberships(self.standardise(X))
 
-    def intervals(self, X):
-        """Interval memberships of Eq. (16), summed: :meth:`ModelStack.intervals`.
+    def interval_weights(self, X, order=0):
+        """Memberships and interval weights of Eq. (18), with their derivatives in
+        the inputs ``X`` (:func:`~t2fmp_sklearn.fuzzy._blend.interval_weights`).
 
         Parameters
         ----------
         X : ndarray of shape (n_samples, n_inputs)
+        order : {0, 1, 2}, default=0
 
         Returns
         -------
-        memberships, bounds, totals : ndarray
-            As :meth:`ModelStack.intervals`, with ``n_models = n_outputs``.
+        memberships : ndarray of shape (n_outputs, n_rules_max, n_samples)
+        weights : ndarray of shape (2, n_outputs, n_rules_max, n_samples)
+        gradients, hessians : ndarray or None
+            In the units of ``X``.
         """
-        return self.stack.intervals(X)
+        mu, w, gw, Hw = self.stack.interval_weights(self.standardise(X), order)
+        if self._units is not None and order:
+            scale = self._units[1]
+            gw = gw / scale[:, None]
+            if Hw is not None:
+                Hw = Hw / np.outer(scale, scale)[:, :, None]
+        return mu, w, gw, Hw

@@ -189,4 +189,4 @@ def join_pose_rules(primitive, position_rules):
     positions = np.setdiff1d(np.arange(len(models)), transformer.tangent_columns_)
     for model, column in zip(position_rules.models, positions, strict=True):
         models[column] = model
-    return RuleSet(models)
+    return primitive.regressor_.rules_.with_models(models)

@@ -119,7 +119,7 @@ def modulation_reference(rules, X, n_grid=None):
         inputs = np.linspace(X.min(), X.max(), n_grid)[:, None]
     else:
         inputs = reference_inputs(X)
-    derivatives = stack.predict_derivatives(inputs, order=1 if uniform else 2)
+    derivatives = rules.predict_derivatives(inputs, order=1 if uniform else 2)
     widths = np.array(
         [centre_spacing((m.centers[:, :n_inputs] - mean) / scale) for m in models]
     )
@@ -143,13 +143,13 @@ def modulation_reference(rules, X, n_grid=None):
         design=None,
         grams=None,
     )
-    return _with_learned_least_squares(reference, models, stack)
+    return _with_learned_least_squares(reference, models, rules)
 
 
-def _with_learned_least_squares(reference, models, stack):
+def _with_learned_least_squares(reference, models, rules):
     """The reference with ``B`` and ``BᵀB / n``, ``CᵀC / n`` of the learned rules."""
     inputs = reference.inputs
-    weights, _ = weights_and_outputs(stack, inputs)
+    weights, _ = weights_and_outputs(rules, inputs)
     design = design_rows(
         weights, standardised(reference, inputs), reference.centres, reference.real
     )
@@ -189,17 +189,14 @@ def anchor_diagonal(reference, models, K):
     return anchor.reshape(len(models), K)
 
 
-def weights_and_outputs(stack, points):
+def weights_and_outputs(rules, points):
     """``ω̄`` (n_models, n_rules_max, n_points) and the outputs (n_models, n_points).
 
-    The outputs of Eq. (18) as in :meth:`~t2fmp_sklearn.fuzzy.ModelStack.predict`,
-    from the same interval memberships as the weights.
+    The mean of the lower and upper weights of Eq. (18), and the outputs of the
+    blend kernel (:meth:`~t2fmp_sklearn.fuzzy.RuleSet.predict`).
     """
-    _, bounds, totals = stack.intervals(points)
-    weights = bounds / totals  # (2, R, L, n), Eq. (18)
-    blended = np.matmul(stack.coef_t, weights)  # (2, R, p, n)
-    outputs = blended[:, :, 0] + np.einsum("brin,ni->brn", blended[:, :, 1:], points)
-    return 0.5 * (weights[0] + weights[1]), 0.5 * (outputs[0] + outputs[1])
+    weights = rules.interval_weights(points)[1]  # (2, R, L, n), Eq. (18)
+    return 0.5 * (weights[0] + weights[1]), rules.predict(points).T
 
 
 def design_rows(weights, z, centres, free):

@@ -87,7 +87,7 @@ def _changes_of_learned_rules(
     """
     fixed = [r for r, via in enumerate(via_sets) if via is not None]
     all_via = np.concatenate([via_sets[r][0] for r in fixed])
-    weights, outputs = weights_and_outputs(learned.stack, all_via)
+    weights, outputs = weights_and_outputs(learned, all_via)
     counts = np.array([len(via_sets[r][1]) for r in fixed])
     V = counts.max()
     # Row of each output's k-th via-point among all via inputs (padded).

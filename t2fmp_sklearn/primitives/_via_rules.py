@@ -23,7 +23,6 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..fuzzy import RuleSet
 from ..fuzzy._consequents import cholesky_objective
 from ..fuzzy._constraints import reduce_rows, solve_constrained_lsq
 from ._reference import (
@@ -303,12 +302,12 @@ def with_via_rules(models, via_sets, options, reference, learned):
     modulated = [
         m if s is None else s.model for m, s in zip(models, structures, strict=True)
     ]
-    rules = RuleSet(modulated)
+    rules = learned.with_models(modulated)
     summary = [None if s is None else (s.nearest, s.replace) for s in structures]
     if how in CLOSED_FORMS and not constraint_rows:
         return rules, summary
     grid, outputs = _reference_points(reference, all_via, learned)
-    evaluation = (*weights_and_outputs(rules.stack, grid), outputs, grid)
+    evaluation = (*weights_and_outputs(rules, grid), outputs, grid)
     batch = _objectives(structures, fixed, evaluation, reference, how)
     x = np.zeros(batch.free.shape)
     plain = [k for k, r in enumerate(fixed) if r not in constraint_rows]

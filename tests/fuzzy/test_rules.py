@@ -67,7 +67,7 @@ def test_one_sample_and_blocks_equal_one_pass(letter, n_inputs, fuzzifier, padde
         for k in ((6, 4) if padded else (6,))
     ]
     rules = RuleSet.concatenate([m.rules_ for m in models])
-    assert rules.stack._row is not None  # the one-sample path applies here
+    assert rules.stack.packed_blend.row() is not None  # the one-sample path applies
     queries = _sample_inputs(n_inputs)
     whole = rules.predict(queries)
     # One sample at a time (a control loop): the flat one-sample path.
@@ -76,7 +76,7 @@ def test_one_sample_and_blocks_equal_one_pass(letter, n_inputs, fuzzifier, padde
     np.testing.assert_allclose(rows, whole, rtol=1e-12, atol=1e-12 * extent)
     # Many blocks of a few samples: the same as one block.
     many = _sample_inputs(n_inputs, 700)
-    blocked = RuleSet(rules.models)
+    blocked = RuleSet(rules.models, rules.input_units)
     blocked.stack.block_elements = 1
     assert 2 * blocked.stack.block_rows() < len(many)
     np.testing.assert_allclose(blocked.predict(many), rules.predict(many), rtol=1e-13)
@@ -128,8 +128,9 @@ def test_pickle_leaves_the_packed_arrays_out(fitted):
 def test_derivatives_on_standardised_inputs_are_those_in_the_data_units(fitted):
     rules = fitted.rules_
     mean, scale = np.array([1.0]), np.array([0.6])
-    plain = rules.predict_derivatives(_t(50), order=2)
-    standard = rules.predict_derivatives(_t(50), order=2, input_units=(mean, scale))
+    plain = RuleSet(rules.models).predict_derivatives(_t(50), order=2)
+    units = RuleSet(rules.models, input_units=(mean, scale))
+    standard = units.predict_derivatives(_t(50), order=2)
     for a, b in zip(plain, standard, strict=True):
         np.testing.assert_allclose(b, a, rtol=1e-9, atol=1e-9 * np.abs(a).max())
 
