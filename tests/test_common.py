@@ -166,7 +166,13 @@ def public_estimators():
     for module in modules:
         for name in getattr(module, "__all__", []):
             obj = getattr(module, name)
-            if inspect.isclass(obj) and issubclass(obj, BaseEstimator):
+            # Bases such as ``RuleBasedRegressor`` are exported for isinstance
+            # checks; only classes that can be fitted are estimators.
+            if (
+                inspect.isclass(obj)
+                and issubclass(obj, BaseEstimator)
+                and callable(getattr(obj, "fit", None))
+            ):
                 found[name] = obj
     return [found[name] for name in sorted(found)]
 

@@ -61,7 +61,7 @@ class BaselineRegressor(RegressorMixin, BaseEstimator):
         groups = check_groups(groups, X.shape[0])
         Y = y.reshape(y.shape[0], -1)
         self.n_outputs_ = Y.shape[1]
-        self._y_is_1d = y.ndim == 1
+        self.output_ndim_ = 1 if y.ndim == 1 else 2
         return X, Y, groups
 
     def _validate_query(self, X):
@@ -113,6 +113,30 @@ class BaselineRegressor(RegressorMixin, BaseEstimator):
         X = self._validate_query(X)
         return self._derivatives(X, check_order(order))
 
+    def predict_distribution(self, X):
+        """The mean and the full covariance of the outputs at ``X``.
+
+        For the methods with a Gaussian predictive distribution (GMR, KMP): the
+        reference database of KMP, the fusion of KMP superpositions.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+
+        Returns
+        -------
+        mean : ndarray of shape (n_samples, n_outputs)
+        covariance : ndarray of shape (n_samples, n_outputs, n_outputs)
+        """
+        X = self._validate_query(X)
+        return self._predict_mean_cov(X)
+
+    def _predict_mean_cov(self, X):
+        raise TypeError(
+            f"{type(self).__name__} has no full predictive covariance "
+            "(predict_distribution)."
+        )
+
     def _check_via_arrays(self, via_inputs, via_outputs):
         """Validated via-point inputs (n_via, n_features) and outputs (n_via, O).
 
@@ -150,7 +174,7 @@ class BaselineRegressor(RegressorMixin, BaseEstimator):
 
     def _format(self, values):
         """Drop the output axis when ``y`` was 1-D in fit."""
-        return values[:, 0] if self._y_is_1d else values
+        return values[:, 0] if self.output_ndim_ == 1 else values
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()

@@ -68,7 +68,7 @@ _FIT_METADATA = (
     "covariance_regularization_",
     "via_covariance_",
     "via_replace_distance_",
-    "_y_is_1d",
+    "output_ndim_",
 )
 
 #: The "scale" settings, relative to the squared input scale ``s_x²`` and the
@@ -96,6 +96,26 @@ def _scaled_or_given(name, value, input_scale, output_scale):
         "via_covariance": factor * output_scale,
         "via_replace_distance": factor * np.sqrt(input_scale),
     }[name]
+
+
+def _edited_system(upper, regularization, rhs, inputs, covariances, rows, gamma):
+    """The system ``K + λΣ`` of a database through the factor of its first rows.
+
+    ``upper`` factors the entries ``rows`` of the database (in that order); the
+    entries after them (appended by a modulation) are bordered on
+    (:class:`EditedSystem`).
+    """
+    n_outputs = covariances.shape[1]
+    n_kept = rows.size
+    if n_kept == inputs.shape[0]:
+        return EditedSystem.whole(upper, rhs)
+    rows = (rows[:, None] * n_outputs + np.arange(n_outputs)).ravel()
+    appended = slice(n_kept, None)
+    cross = np.kron(
+        rbf_kernel(inputs[:n_kept], inputs[appended], gamma), np.eye(n_outputs)
+    )
+    corner = kmp_system(inputs[appended], covariances[appended], gamma, regularization)
+    return EditedSystem(upper, rows, cross, corner, rhs)
 
 
 class KMPRegressor(BaselineRegressor):
@@ -184,6 +204,9 @@ class KMPRegressor(BaselineRegressor):
     covariance_cholesky_ : ndarray of shape (n_fitted * n_outputs, \
             n_fitted * n_outputs)
         Upper Cholesky factor of ``K + λ_c Σ`` of the fitted database.
+    factored_rows_ : ndarray of shape (n_fitted,) of int
+        The entries of the fitted database that head the current one, in the
+        order of the factors (the rest were appended by :meth:`modulate`).
     gamma_, mean_regularization_, covariance_regularization_ : float
         The ``ℓ``, ``λ`` and ``λ_c`` in use (the "scale" ones computed).
     via_covariance_, via_replace_distance_ : float
@@ -294,7 +317,7 @@ class KMPRegressor(BaselineRegressor):
             value = _scaled_or_given(name, getattr(self, name), *scales)
             setattr(self, f"{name}_", value)
         inputs = reference_inputs(X, self.n_reference)
-        means, covariances = self.reference_model_._predict_mean_cov(inputs)
+        means, covariances = self.reference_model_.predict_distribution(inputs)
         self.n_iter_ = self.reference_model_.n_iter_
         self._set_database(inputs, means, covariances)
         return self
@@ -349,19 +372,38 @@ class KMPRegressor(BaselineRegressor):
         replaced = self._replaced_entries(via_inputs)
         # The database is [fitted entries kept; appended entries]: the replaced
         # ones leave their part, the via-points are appended.
-        n_kept = self._fitted_kept.size
+        n_kept = self.factored_rows_.size
         kept = np.setdiff1d(np.arange(self.reference_inputs_.shape[0]), replaced)
         database = (
             np.vstack([self.reference_inputs_[kept], via_inputs]),
             np.vstack([self.reference_means_[kept], via_outputs]),
             np.concatenate([self.reference_covariances_[kept], via_cov]),
         )
-        fitted_kept = self._fitted_kept[kept[kept < n_kept]]
+        fitted_kept = self.factored_rows_[kept[kept < n_kept]]
         return self._with_database(
             database,
             fitted=(self.mean_cholesky_, self.covariance_cholesky_, fitted_kept),
             reference_model=self.reference_model_,
         )
+
+    def with_database(self, inputs, means, covariances):
+        """A new fitted KMP with this one's settings on another reference database.
+
+        The database of a superposition of KMPs (:func:`kmp_superpose`), say:
+        factorised afresh; this estimator is not changed.
+
+        Parameters
+        ----------
+        inputs : ndarray of shape (n_reference, n_features)
+        means : ndarray of shape (n_reference, n_outputs)
+        covariances : ndarray of shape (n_reference, n_outputs, n_outputs)
+
+        Returns
+        -------
+        kmp : KMPRegressor
+        """
+        check_is_fitted(self)
+        return self._with_database((inputs, means, covariances))
 
     def _with_database(self, database, *, fitted=None, reference_model=None):
         """A new fitted KMP with this one's parameters and fit metadata, on a database.
@@ -376,31 +418,54 @@ class KMPRegressor(BaselineRegressor):
             if hasattr(self, name):
                 setattr(derived, name, getattr(self, name))
         derived.reference_model_ = reference_model
-        derived._set_database(*database, fitted=fitted)
+        for name, value in self._database(*database, fitted=fitted).items():
+            setattr(derived, name, value)
         return derived
 
-    def _set_database(self, inputs, means, covariances, *, fitted=None):
+    def _set_database(self, inputs, means, covariances):
         """Store a database, its factors and the KMP mean's dual coefficients."""
-        self.reference_inputs_ = inputs
-        self.reference_means_ = means
-        self.reference_covariances_ = covariances
+        for name, value in self._database(inputs, means, covariances).items():
+            setattr(self, name, value)
+
+    def _database(self, inputs, means, covariances, *, fitted=None):
+        """The fitted attributes of a database under this KMP's settings.
+
+        Returns
+        -------
+        attributes : dict
+            ``reference_inputs_``, ``reference_means_``,
+            ``reference_covariances_``, the factors ``mean_cholesky_`` and
+            ``covariance_cholesky_``, ``factored_rows_`` (the database rows in
+            the order of the factors) and ``dual_coef_``.
+        """
         if fitted is None:
-            self.mean_cholesky_ = upper_cholesky(
+            mean_factor = upper_cholesky(
                 kmp_system(inputs, covariances, self.gamma_, self.mean_regularization_)
             )
-            self.covariance_cholesky_ = upper_cholesky(
+            covariance_factor = upper_cholesky(
                 kmp_system(
                     inputs, covariances, self.gamma_, self.covariance_regularization_
                 )
             )
-            fitted = (None, None, np.arange(inputs.shape[0]))
-        else:
-            self.mean_cholesky_, self.covariance_cholesky_ = fitted[:2]
-        self._fitted_kept = fitted[2]
-        system = self._system(
-            self.mean_cholesky_, self.mean_regularization_, rhs=means.reshape(-1, 1)
+            fitted = (mean_factor, covariance_factor, np.arange(inputs.shape[0]))
+        system = _edited_system(
+            fitted[0],
+            self.mean_regularization_,
+            means.reshape(-1, 1),
+            inputs,
+            covariances,
+            fitted[2],
+            self.gamma_,
         )
-        self.dual_coef_ = system.solution.reshape(means.shape)
+        return {
+            "reference_inputs_": inputs,
+            "reference_means_": means,
+            "reference_covariances_": covariances,
+            "mean_cholesky_": fitted[0],
+            "covariance_cholesky_": fitted[1],
+            "factored_rows_": fitted[2],
+            "dual_coef_": system.solution.reshape(means.shape),
+        }
 
     def _system(self, upper, regularization, rhs=None):
         """The system ``K + λΣ`` of the database, solved through a fitted factor.
@@ -418,24 +483,15 @@ class KMPRegressor(BaselineRegressor):
         -------
         system : EditedSystem
         """
-        n_outputs = self.n_outputs_
-        n_kept = self._fitted_kept.size
-        if n_kept == self.reference_inputs_.shape[0]:
-            return EditedSystem.whole(upper, rhs)
-        rows = (self._fitted_kept[:, None] * n_outputs + np.arange(n_outputs)).ravel()
-        inputs = self.reference_inputs_
-        appended = slice(n_kept, None)
-        cross = np.kron(
-            rbf_kernel(inputs[:n_kept], inputs[appended], self.gamma_),
-            np.eye(n_outputs),
-        )
-        corner = kmp_system(
-            inputs[appended],
-            self.reference_covariances_[appended],
-            self.gamma_,
+        return _edited_system(
+            upper,
             regularization,
+            rhs,
+            self.reference_inputs_,
+            self.reference_covariances_,
+            self.factored_rows_,
+            self.gamma_,
         )
-        return EditedSystem(upper, rows, cross, corner, rhs)
 
     def _predict_mean(self, X):
         """KMP mean at validated inputs, shape (n_samples, n_outputs)."""

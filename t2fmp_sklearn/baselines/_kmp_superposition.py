@@ -136,7 +136,7 @@ def kmp_superpose(estimators, priorities, X):
             f"{first.n_features_in_}."
         )
     gammas = _check_priorities(priorities, X, len(estimators))
-    predictions = [est._predict_mean_cov(X) for est in estimators]
+    predictions = [est.predict_distribution(X) for est in estimators]
     means = np.stack([mean for mean, _ in predictions])
     # (Σ_u/γ_u)^-1 = γ_u Σ_u^-1: zero priorities need no division.
     weighted = gammas.T[:, :, None, None] * _stable_precisions(
@@ -146,6 +146,6 @@ def kmp_superpose(estimators, priorities, X):
     fused_mean = np.einsum(
         "nop,np->no", fused_cov, np.einsum("unop,unp->no", weighted, means)
     )
-    return first._with_database(
-        (X, fused_mean, 0.5 * (fused_cov + np.swapaxes(fused_cov, 1, 2)))
+    return first.with_database(
+        X, fused_mean, 0.5 * (fused_cov + np.swapaxes(fused_cov, 1, 2))
     )

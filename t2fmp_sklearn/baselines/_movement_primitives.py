@@ -270,11 +270,18 @@ class ProMPRegressor(BaselineRegressor):
                 t_max=1.0,
             )
         modulated = clone(self)
-        for name in ("n_features_in_", "n_outputs_", "_y_is_1d", "time_range_"):
+        for name in ("n_features_in_", "n_outputs_", "output_ndim_", "time_range_"):
             setattr(modulated, name, getattr(self, name))
         modulated.n_demonstrations_ = self.n_demonstrations_
         modulated.promp_ = promp
         return modulated
+
+
+def _rollout(dmp, coupling_term, time_range):
+    """The DMP integrated (with a coupling term) and the cubic spline of it."""
+    times, positions = dmp.open_loop(coupling_term=coupling_term)
+    times = times + time_range[0]
+    return (times, positions), CubicSpline(times, positions, axis=0)
 
 
 class DMPRegressor(BaselineRegressor):
@@ -309,6 +316,8 @@ class DMPRegressor(BaselineRegressor):
     rollout_ : tuple of ndarray
         ``(times, positions)`` of the integrated trajectory, shapes
         (n_steps,) and (n_steps, n_outputs), in the training time.
+    rollout_spline_ : scipy.interpolate.CubicSpline
+        The cubic spline of the rollout that :meth:`predict` evaluates.
     time_range_ : tuple of float
         ``(t_start, t_end)`` of the training inputs.
     n_outputs_, n_features_in_, feature_names_in_
@@ -394,15 +403,10 @@ class DMPRegressor(BaselineRegressor):
         )
         self.dmp_.imitate(phases, mean, regularization_coefficient=self.regularization)
         self.time_range_ = (float(grid[0]), float(grid[-1]))
-        self._set_rollout(None)
+        self.rollout_, self.rollout_spline_ = _rollout(
+            self.dmp_, None, self.time_range_
+        )
         return self
-
-    def _set_rollout(self, coupling_term):
-        """Integrate the DMP (with a coupling term) and spline the rollout."""
-        times, positions = self.dmp_.open_loop(coupling_term=coupling_term)
-        times = times + self.time_range_[0]
-        self.rollout_ = (times, positions)
-        self._spline = CubicSpline(times, positions, axis=0)
 
     def avoid(self, coupling_term):
         """The trajectory integrated with a coupling term; a new fitted estimator.
@@ -427,15 +431,17 @@ class DMPRegressor(BaselineRegressor):
                 f"{type(coupling_term).__name__}."
             )
         coupled = clone(self)
-        for name in ("n_features_in_", "n_outputs_", "_y_is_1d", "time_range_"):
+        for name in ("n_features_in_", "n_outputs_", "output_ndim_", "time_range_"):
             setattr(coupled, name, getattr(self, name))
         coupled.dmp_ = self.dmp_
-        coupled._set_rollout(coupling_term)
+        coupled.rollout_, coupled.rollout_spline_ = _rollout(
+            self.dmp_, coupling_term, self.time_range_
+        )
         return coupled
 
     def _predict_mean(self, X):
         """The spline of the rollout at validated inputs."""
-        return self._spline(_time_column(self, X))
+        return self.rollout_spline_(_time_column(self, X))
 
     def _predict_mean_std(self, X):
         raise ValueError(
@@ -445,8 +451,8 @@ class DMPRegressor(BaselineRegressor):
     def _derivatives(self, X, order):
         """The spline and its time derivatives, shaped as the other baselines'."""
         time = _time_column(self, X)
-        result = [self._spline(time)]
+        result = [self.rollout_spline_(time)]
         for k in range(1, order + 1):
-            derivative = self._spline(time, nu=k)
+            derivative = self.rollout_spline_(time, nu=k)
             result.append(derivative.reshape(derivative.shape + (1,) * k))
         return result

@@ -413,8 +413,7 @@ def gustafson_kessel(
     >>> result.memberships.sum(axis=1)[:3], result.converged
     (array([1., 1., 1.]), True)
     """
-    config = GKClustering(n_clusters, **params)
-    config._validate_params()
+    config = GKClustering(n_clusters, **params).configured(n_clusters)
     return _partition(X, config, sample_weight, random_state)
 
 
@@ -591,8 +590,8 @@ class GKClustering(
                 sample_weight, X, ensure_non_negative=True
             )
             check_positive_weights(sample_weight, self.n_clusters)
-        self._check_init(X.shape[1])
-        result = self._cluster(X, sample_weight, self.random_state)
+        self.check_init(X.shape[1])
+        result = self.partition(X, sample_weight, self.random_state)
         self.cluster_centers_ = result.centers
         self.covariances_ = result.covariances
         self.norm_matrices_ = result.norm_matrices
@@ -604,13 +603,14 @@ class GKClustering(
         self._n_features_out = self.n_clusters
         return self
 
-    def _configured(self, n_clusters):
-        """A validated copy of this configuration with ``n_clusters`` clusters.
+    def configured(self, n_clusters):
+        """A copy of this configuration, validated, with ``n_clusters`` clusters.
 
         For the estimators that take a GKClustering as their ``clusterer``
-        parameter: the number of clusters is theirs (their main parameter), the
-        rest of the configuration is validated here once, and the copy runs on
-        their data with :meth:`_cluster`. The parameter itself is not changed.
+        parameter (their sub-estimator): the number of clusters is theirs (their
+        main parameter, which they validate), the rest of the configuration is
+        validated here once, and the copy runs on their data with
+        :meth:`partition`. This estimator is not changed.
 
         Parameters
         ----------
@@ -621,11 +621,10 @@ class GKClustering(
         clusterer : GKClustering
             Unfitted.
         """
-        clusterer = clone(self).set_params(n_clusters=n_clusters)
-        clusterer._validate_params()
-        return clusterer
+        self._validate_params()
+        return clone(self).set_params(n_clusters=n_clusters)
 
-    def _check_init(self, n_features):
+    def check_init(self, n_features):
         """Raise a ValueError if given initial centres do not fit the data."""
         if isinstance(self.init, str):
             return
@@ -636,7 +635,7 @@ class GKClustering(
                 f"got {shape}."
             )
 
-    def _cluster(self, X, sample_weight=None, random_state=None, *, subject=None):
+    def partition(self, X, sample_weight=None, random_state=None, *, subject=None):
         """The G-K partition of validated data with this configuration.
 
         Runs the alternating optimisation with every parameter of this estimator

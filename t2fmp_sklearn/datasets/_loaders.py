@@ -117,8 +117,8 @@ def _read_mat_demos(path):
 
     Returns
     -------
-    structs : list of scipy.io.matlab.mat_struct
-        One struct per demonstration, in file order.
+    structs : list of dict
+        The fields of every demonstration's struct, in file order.
     """
     try:
         content = loadmat(path, squeeze_me=False, struct_as_record=False)
@@ -144,7 +144,11 @@ def _read_mat_demos(path):
     for i, struct in enumerate(structs):
         if not isinstance(struct, mat_struct):
             raise ValueError(f"{path}: demos{{{i + 1}}} is not a struct.")
-    return structs
+    # A mat_struct holds its fields as attributes (and its own bookkeeping).
+    return [
+        {name: value for name, value in vars(struct).items() if name[0] != "_"}
+        for struct in structs
+    ]
 
 
 def _struct_time(struct, n_samples, dt, what, source):
@@ -152,8 +156,8 @@ def _struct_time(struct, n_samples, dt, what, source):
 
     Parameters
     ----------
-    struct : scipy.io.matlab.mat_struct
-        The demonstration.
+    struct : dict
+        The fields of the demonstration.
     n_samples : int
         Number of samples T of the demonstration.
     dt : float or None
@@ -166,9 +170,8 @@ def _struct_time(struct, n_samples, dt, what, source):
     time : ndarray of shape (n_samples,)
         Time of each sample.
     """
-    names = struct._fieldnames
-    if dt is None and "t" in names:
-        time = _as_float_array(struct.t, f"{what} field 't'", source).reshape(-1)
+    if dt is None and "t" in struct:
+        time = _as_float_array(struct["t"], f"{what} field 't'", source).reshape(-1)
         if time.size != n_samples:
             raise ValueError(
                 f"{source}: {what} field 't' has {time.size} values for "
@@ -176,8 +179,9 @@ def _struct_time(struct, n_samples, dt, what, source):
             )
         _check_finite(time, f"{what} field 't'", source)
         return time
-    if dt is None and "dt" in names:
-        stored = _as_float_array(struct.dt, f"{what} field 'dt'", source).reshape(-1)
+    if dt is None and "dt" in struct:
+        stored = _as_float_array(struct["dt"], f"{what} field 'dt'", source)
+        stored = stored.reshape(-1)
         if stored.size != 1 or not np.isfinite(stored[0]) or stored[0] <= 0:
             raise ValueError(f"{source}: {what} field 'dt' is not a positive scalar.")
         dt = float(stored[0])
@@ -205,16 +209,16 @@ def _demos_from_mat(path, fields, dt):
     times, outputs, widths = [], [], None
     for i, struct in enumerate(_read_mat_demos(path)):
         what = f"demos{{{i + 1}}}"
-        missing = [f for f in fields if f not in struct._fieldnames]
+        missing = [f for f in fields if f not in struct]
         if missing:
             raise ValueError(
                 f"{path}: {what} has no field(s) {missing}; its fields are "
-                f"{list(struct._fieldnames)}."
+                f"{list(struct)}."
             )
         # Fields are stored feature-major, (n_dims, T): transpose to sample rows.
         blocks = []
         for field in fields:
-            block = _as_float_array(getattr(struct, field), f"{what}.{field}", path)
+            block = _as_float_array(struct[field], f"{what}.{field}", path)
             if block.ndim != 2:
                 raise ValueError(
                     f"{path}: {what}.{field} must be a 2-D (n_dims, T) array, "

@@ -349,11 +349,11 @@ class EnvironmentClassifier(
                 sample_weight, X, ensure_non_negative=True
             )
         base = _default_clusterer() if self.clusterer is None else self.clusterer
-        clusterer = base._configured(self.n_clusters)
-        clusterer._check_init(X.shape[1])
+        clusterer = base.configured(self.n_clusters)
+        clusterer.check_init(X.shape[1])
         random_state = check_random_state(self.random_state)
         X_fit, weight_fit = self._subsample(X, sample_weight, random_state)
-        result = clusterer._cluster(
+        result = clusterer.partition(
             X_fit, weight_fit, random_state, subject="EnvironmentClassifier"
         )
         self.cluster_centers_ = result.centers

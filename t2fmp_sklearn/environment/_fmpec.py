@@ -28,18 +28,12 @@ from numbers import Integral, Real
 
 import numpy as np
 from scipy.spatial import cKDTree
-from sklearn.base import (
-    BaseEstimator,
-    MetaEstimatorMixin,
-    MultiOutputMixin,
-    RegressorMixin,
-    clone,
-)
+from sklearn.base import MetaEstimatorMixin, clone
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from ..alignment import align_demonstrations
-from ..fuzzy import Type2FuzzyRegressor, refit_consequents
+from ..fuzzy import RuleBasedRegressor, Type2FuzzyRegressor, refit_consequents
 from ..orientation import fit_pose_primitive, join_pose_rules
 from ..utils import HasMethods, Interval, StrOptions, _fit_context, check_groups
 from ._certification import check_path, classifier_form, core_surface
@@ -74,16 +68,18 @@ class _Push:
         and ``regulation``).
     X, Y : ndarray
         The training data (the demonstrations of the paper's Step C).
+    form : ClassifierForm
+        The environment's Γ (:func:`classifier_form`).
     """
 
-    def __init__(self, fmpec, X, Y):
+    def __init__(self, fmpec, X, Y, form):
         self.original = fmpec.original_estimator_
         self.inputs = fmpec.evaluation_inputs_
         self.anchor = fmpec.anchor_
         self.X, self.Y = X, Y
         self.input_range = np.stack([X.min(axis=0), X.max(axis=0)])
         self.minimal = fmpec.regulation == "minimal"
-        self.obstacle = core_surface(fmpec._form)
+        self.obstacle = core_surface(form)
         self._obstacle_tree = cKDTree(self.obstacle)
         extent = float(np.ptp(fmpec.original_trajectory_, axis=0).max())
         self._separation = _SEPARATION * extent
@@ -177,7 +173,7 @@ class _Push:
         )
 
 
-class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator):
+class FMPEC(MetaEstimatorMixin, RuleBasedRegressor):
     """Fuzzy movement primitive with environmental constraints (FMPEC).
 
     Learns a T2FMP of positions and regulates it out of the collision area of an
@@ -545,10 +541,13 @@ class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator)
             if self.plane_offset is None
             else float(self.plane_offset)
         )
-        self._regulate(X, y)
-        self.transformer_ = None if primitive is None else primitive.transformer_
-        if primitive is not None:
-            self.rules_ = join_pose_rules(primitive, self.rules_)
+        regulated = self._regulate(X, y)
+        if primitive is None:
+            self._set_model(regulated, y)
+        else:
+            self._set_model(
+                join_pose_rules(primitive, regulated), y, primitive.transformer_
+            )
         return self
 
     def _validate_fit_data(self, X, y, groups):
@@ -605,27 +604,25 @@ class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator)
                     "free ends: move the demonstrations' ends or the obstacle."
                 )
 
-    def _check(self, regressor):
+    def _check(self, regressor, form):
         """The certified check of a regressor's path (Step E)."""
-        return check_path(
-            regressor, self.environment_, self._form, self.evaluation_inputs_
-        )
+        return check_path(regressor, self.environment_, form, self.evaluation_inputs_)
 
     def _regulate(self, X, Y):
         """Steps A-E of Algorithm 3, iterated at most ``max_iter`` times."""
         original = self.original_estimator_
         inputs = self.evaluation_inputs_
-        self._form = classifier_form(self.environment_)
+        form = classifier_form(self.environment_)
         context = {
             "origin": self.origin_,
-            "centres": self._form.centers,
+            "centres": form.centers,
             "threshold": self.membership_threshold,
         }
         memberships = _memberships(original, inputs)
-        push = _Push(self, X, Y)
+        push = _Push(self, X, Y, form)
         extent = float(np.ptp(self.original_trajectory_, axis=0).max())
         regressor, trajectory = original, self.original_trajectory_
-        check = self._check(original)
+        check = self._check(original, form)
         planes, n_iter, scale, stop = [], 0, 1.0, None
         offset = self.plane_offset_
         while not check.certified:
@@ -650,15 +647,15 @@ class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator)
             planes += new
             n_iter += 1
             previous, trajectory = trajectory, regressor.predict(inputs)
-            check = self._check(regressor)
+            check = self._check(regressor, form)
             if np.abs(trajectory - previous).max() <= _DEGENERATE * extent:
                 # Every new bound was met already: push farther next time.
                 if offset >= extent:
                     stop = f"{n_iter} iterations (the trajectory stopped moving)"
                     break
                 offset *= 2.0
-        del self._form
         self._set_result(regressor, trajectory, check, planes, n_iter, scale, stop)
+        return regressor.rules_
 
     def _runs(self, check, trajectory, push):
         """``(a, b)`` of the colliding segments of this iteration (Step A).
@@ -672,7 +669,6 @@ class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator)
     def _set_result(self, regressor, trajectory, check, planes, n_iter, scale, stop):
         """The fitted attributes of the regulation, and the warning of a failure."""
         self.estimator_ = regressor
-        self.rules_ = regressor.rules_
         self.trajectory_ = trajectory
         self.scores_ = check.scores
         self.segment_scores_ = check.segment_scores
@@ -694,25 +690,6 @@ class FMPEC(MultiOutputMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator)
                 FMPECConvergenceWarning,
                 stacklevel=4,
             )
-
-    def predict(self, X):
-        """The regulated trajectory at inputs ``X``.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Query inputs.
-
-        Returns
-        -------
-        y : ndarray of shape (n_samples, n_outputs)
-            Positions of the regulated T2FMP (with Step D: the scaled copy).
-        """
-        check_is_fitted(self)
-        X = validate_data(self, X, dtype=np.float64, reset=False)
-        if self.transformer_ is not None:
-            return self.transformer_.inverse_transform(self.rules_.predict(X))
-        return self.estimator_.predict(X)
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()

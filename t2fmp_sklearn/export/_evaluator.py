@@ -14,12 +14,7 @@ import math
 
 import numpy as np
 
-from ..primitives._superposition_math import (
-    distance_products,
-    priority_derivatives,
-    squared_distances,
-    superposed_derivatives,
-)
+from ..primitives._superposed import Superposition
 from ..utils import check_order
 from ._format import (
     GMR_FIELDS,
@@ -159,34 +154,20 @@ class SuperpositionEvaluator(Evaluator):
 
     Attributes
     ----------
-    rules : RuleSet
-        The candidates' rules, candidate after candidate.
+    model : Superposition
+        The candidates' rules (candidate after candidate), the keypoints and the
+        priorities' parameters: the model the estimator reproduces.
     """
 
-    def __init__(self, header, rules, keypoints):
+    def __init__(self, header, model):
         super().__init__(header)
-        self.rules = rules
-        self._n_candidates = int(header["n_candidates"])
-        self._input_scale = float(header["input_scale"])
-        self._fuzzifier = float(header["fuzzifier"])
-        self._keypoints = keypoints
+        self.model = model
+        model.candidates.pack()
 
     def _evaluate(self, X, order):
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            parts = self.rules.predict_derivatives(X, order)
-        shape = (X.shape[0], self._n_candidates, self.n_outputs_)
-        candidates = [
-            np.moveaxis(part.reshape(shape + part.shape[2:]), 1, 0) for part in parts
-        ]
-        distances = squared_distances(
-            candidates,
-            X,
-            self._keypoints["keypoint_inputs"],
-            self._keypoints["keypoint_outputs"],
-            self._input_scale,
-        )
-        priorities = priority_derivatives(distance_products(distances), self._fuzzifier)
-        return _finite(superposed_derivatives(candidates, priorities), X)
+            derivatives = self.model.predict_derivatives(X, order)
+        return _finite(derivatives, X)
 
 
 class GMREvaluator(Evaluator):
@@ -261,4 +242,12 @@ def load_evaluator(path):
     sizes = {"K": int(header["n_keypoints"]), "I": rules.n_inputs}
     sizes["O"] = int(header["n_outputs"])
     keypoints = checked_fields(arrays, SUPERPOSITION_FIELDS, "", sizes)
-    return SuperpositionEvaluator(header, rules, keypoints)
+    model = Superposition(
+        rules,
+        int(header["n_candidates"]),
+        keypoints["keypoint_inputs"],
+        keypoints["keypoint_outputs"],
+        float(header["input_scale"]),
+        float(header["fuzzifier"]),
+    )
+    return SuperpositionEvaluator(header, model)

@@ -11,47 +11,59 @@ import numpy as np
 from sklearn.utils.validation import check_is_fitted
 
 from .. import __version__
+from ..fuzzy import RuleBasedRegressor, RuleSet
 from ._format import GMR_FIELDS, rules_to_arrays, write_model_file
 
 
+def _single_output(estimator):
+    """Whether the estimator's ``predict`` returns 1-D outputs."""
+    return bool(estimator.output_ndim_ == 1)
+
+
 def _rules_content(estimator):
-    """Header entries and arrays of an estimator that reproduces its ``rules_``."""
-    models, arrays = rules_to_arrays(estimator.rules_)
-    units = estimator.rules_.input_units
+    """Header entries and arrays of an estimator whose model is a rule set."""
+    rules = estimator.rules_
+    models, arrays = rules_to_arrays(rules)
+    units = rules.input_units
     if units is not None:
         arrays["input_units/mean"], arrays["input_units/scale"] = units
     header = {
         "kind": "rules",
-        "n_features_in": int(estimator.rules_.n_inputs),
-        "n_outputs": int(estimator.rules_.n_outputs),
-        "single_output": bool(estimator._single_output),
+        "n_features_in": int(rules.n_inputs),
+        "n_outputs": int(rules.n_outputs),
+        "single_output": _single_output(estimator),
         "input_units": units is not None,
         "models": models,
     }
     return header, arrays
 
 
-def _superposition_content(superposition):
+def _superposition_content(estimator):
     """Header entries and arrays of a superposition of rule-set candidates."""
-    rules = superposition._rules
-    if rules is None:
+    model = estimator.rules_
+    candidates = model.candidates
+    if not isinstance(candidates, RuleSet):
         raise TypeError(
             "Only a TrajectorySuperposition whose candidates all have fitted rules "
             "(rules_: T2FMPs, trajectory modulators, FMPEC) can be exported; a "
             "candidate of this one predicts by another method."
         )
-    models, arrays = rules_to_arrays(rules)
-    arrays["keypoint_inputs"] = superposition.keypoint_inputs_
-    arrays["keypoint_outputs"] = superposition.keypoint_outputs_
+    models, arrays = rules_to_arrays(candidates)
+    units = candidates.input_units
+    if units is not None:
+        arrays["input_units/mean"], arrays["input_units/scale"] = units
+    arrays["keypoint_inputs"] = model.keypoint_inputs
+    arrays["keypoint_outputs"] = model.keypoint_outputs
     header = {
         "kind": "superposition",
-        "n_features_in": int(superposition.n_features_in_),
-        "n_outputs": int(superposition.n_outputs_),
-        "single_output": bool(superposition._single_output),
-        "n_candidates": len(superposition.estimators_),
-        "n_keypoints": len(superposition.keypoint_inputs_),
-        "input_scale": float(superposition.input_scale_),
-        "fuzzifier": float(superposition.fuzzifier),
+        "n_features_in": int(estimator.n_features_in_),
+        "n_outputs": int(model.n_outputs),
+        "single_output": _single_output(estimator),
+        "input_units": units is not None,
+        "n_candidates": model.n_candidates,
+        "n_keypoints": len(model.keypoint_inputs),
+        "input_scale": model.input_scale,
+        "fuzzifier": model.fuzzifier,
         "models": models,
     }
     return header, arrays
@@ -65,28 +77,33 @@ def _gmr_content(gmr):
         "kind": "gmr",
         "n_features_in": int(gmr.n_features_in_),
         "n_outputs": int(gmr.n_outputs_),
-        "single_output": bool(gmr._y_is_1d),
+        "single_output": _single_output(gmr),
         "n_components": int(conditional.log_weights.shape[0]),
     }
     return header, arrays
 
 
 def _content(estimator):
-    """The header and arrays of a supported fitted estimator."""
-    from ..baselines import GMRRegressor
-    from ..environment import FMPEC
-    from ..fuzzy import RuleSetMixin
-    from ..primitives import TrajectorySuperposition
+    """The header and arrays of a supported fitted estimator.
 
-    if isinstance(estimator, FMPEC):
-        check_is_fitted(estimator)
-        return _rules_content(estimator.estimator_)  # FMPEC predicts its estimator_
-    if isinstance(estimator, RuleSetMixin):
-        check_is_fitted(estimator)
+    A rule-based estimator (:class:`~t2fmp_sklearn.fuzzy.RuleBasedRegressor`) is
+    written by its model, ``rules_``: a rule set, or a superposition of rule sets.
+    """
+    from ..baselines import GMRRegressor
+    from ..primitives import Superposition
+
+    if isinstance(estimator, RuleBasedRegressor):
+        check_is_fitted(estimator, "rules_")
+        if estimator.transformer_ is not None:
+            raise TypeError(
+                f"This {type(estimator).__name__} reproduces a pose primitive's "
+                "rules through its transformer (rotation vectors to quaternions), "
+                "which a model file does not hold: export the position primitive, "
+                "or evaluate the estimator itself."
+            )
+        if isinstance(estimator.rules_, Superposition):
+            return _superposition_content(estimator)
         return _rules_content(estimator)
-    if isinstance(estimator, TrajectorySuperposition):
-        check_is_fitted(estimator)
-        return _superposition_content(estimator)
     if isinstance(estimator, GMRRegressor):
         check_is_fitted(estimator)
         return _gmr_content(estimator)

@@ -288,7 +288,7 @@ def fit_antecedents(
     """
     n_inputs = Z.shape[1]
     p = n_inputs + 1
-    gk = clusterer._cluster(
+    gk = clusterer.partition(
         np.c_[Z, target],
         sample_weight,
         seed,

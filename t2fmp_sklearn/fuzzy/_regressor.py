@@ -11,7 +11,7 @@ import warnings
 from numbers import Integral, Real
 
 import numpy as np
-from sklearn.base import BaseEstimator, RegressorMixin, clone
+from sklearn.base import clone
 from sklearn.utils import check_random_state
 from sklearn.utils.validation import check_is_fitted, validate_data
 
@@ -44,7 +44,7 @@ from ._identification import (
     fit_consequents,
 )
 from ._intervals import INTERVALS
-from ._rules import RuleSet, RuleSetMixin
+from ._rules import RuleBasedRegressor, RuleSet
 from ._units import (
     coefficients_to_data_units,
     data_units,
@@ -125,7 +125,8 @@ _FIT_METADATA = (
     "demonstration_weights_",
     "demonstration_labels_",
     "band_scale_",
-    "_single_output",
+    "output_ndim_",
+    "transformer_",
     "alignment_reference_",
     "alignment_warps_",
 )
@@ -304,7 +305,7 @@ def leave_one_out_residuals(estimator, X, y, groups=None):
     return unsorted
 
 
-class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
+class Type2FuzzyRegressor(RuleBasedRegressor):
     """Type-2 fuzzy model-based movement primitive (T2FMP).
 
     One interval type-2 Takagi-Sugeno fuzzy model per output column of ``y``
@@ -438,6 +439,11 @@ class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
         the Gaussian rates (NaN for ``band="paper"``).
     n_outputs_ : int
         Number of output columns.
+    output_ndim_ : {1, 2}
+        Dimensions of ``y`` at fit (``predict`` returns 1-D outputs for 1).
+    transformer_ : None
+        No transformer (the rules reproduce ``y`` itself); see
+        :class:`~t2fmp_sklearn.fuzzy.RuleBasedRegressor`.
     n_features_in_ : int
         Number of inputs ``I``.
     feature_names_in_ : ndarray of shape (`n_features_in_`,)
@@ -595,7 +601,6 @@ class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
             check_positive_weights(sample_weight, self.n_clusters)
         Y = y.reshape(n_samples, -1)
         self.n_outputs_ = Y.shape[1]
-        self._single_output = y.ndim == 1
         groups = check_groups(groups, n_samples)
         X, Y, groups = self._aligned(X, Y, groups, sample_weight)
         # The fit depends on the data, not on the order of its rows (the seeding of
@@ -613,7 +618,7 @@ class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
         models, n_iter, units, weights, ratios, scales = fitted
         if weights is not None:
             warn_discarded(weights, ratios, np.unique(groups).tolist())
-        self.rules_ = RuleSet(models, input_units=(units.x_mean, units.x_scale))
+        self._set_model(RuleSet(models, input_units=(units.x_mean, units.x_scale)), y)
         self.membership_spread_ = np.array([m.membership_spread for m in models])
         self.n_iter_ = np.array(n_iter)
         self.demonstration_weights_ = weights
@@ -735,7 +740,7 @@ class Type2FuzzyRegressor(RuleSetMixin, RegressorMixin, BaseEstimator):
     def _clusterer(self):
         """The configured clustering of the antecedents (validated, not fitted)."""
         base = _default_clusterer() if self.clusterer is None else self.clusterer
-        clusterer = base._configured(self.n_clusters)
+        clusterer = base.configured(self.n_clusters)
         if not isinstance(clusterer.init, str):
             raise ValueError(
                 "clusterer.init must be 'k-means++' or 'random' for "

@@ -1,19 +1,31 @@
-"""The reproduction methods of the estimators whose fitted ``rules_`` is a RuleSet.
+"""The base of the estimators whose fitted model is a rule set.
 
-:class:`RuleSetMixin` gives ``predict`` (Eqs. (15)-(19)), ``predict_derivatives``
-and ``models_`` to the T2FMP and the estimators that wrap one, on top of their
-fitted :class:`~t2fmp_sklearn.fuzzy.RuleSet` (:mod:`~t2fmp_sklearn.fuzzy._ruleset`,
-imported from here too).
+:class:`RuleBasedRegressor` is to the T2FMP, the trajectory modulator, the
+superposition and FMPEC what scikit-learn's ``BaseMixture`` is to its mixtures: the
+subclasses fit, and state their fitted model (``_set_model``); the base validates
+queries and reproduces, once for all of them: ``predict``
+(Eqs. (15)-(19), ``return_std``), ``predict_derivatives`` and ``models_``. The
+fitted interface that the other packages read (export, the superposition, the
+plots) is public:
+
+- ``rules_``: the model, a :class:`~t2fmp_sklearn.fuzzy.RuleSet` (or a value with
+  its reproduction methods: a superposition's), whose ``input_units`` are the
+  standardisation of the inputs;
+- ``n_outputs_`` and ``output_ndim_`` (1 when ``y`` was 1-D, so that ``predict``
+  returns 1-D outputs);
+- ``transformer_``: None, or the fitted transformer whose outputs the rules
+  reproduce (a pose primitive's chart, :mod:`t2fmp_sklearn.orientation`), mapped
+  back by ``predict``.
 """
 
 import numpy as np
-from sklearn.base import MultiOutputMixin
+from sklearn.base import BaseEstimator, MultiOutputMixin, RegressorMixin
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from ..utils import check_order
 from ._ruleset import RuleSet
 
-__all__ = ["RuleSet", "RuleSetMixin"]
+__all__ = ["RuleBasedRegressor", "RuleSet"]
 
 
 def _check_finite_result(arrays, X):
@@ -27,15 +39,41 @@ def _check_finite_result(arrays, X):
         )
 
 
-class RuleSetMixin(MultiOutputMixin):
-    """The reproduction of an estimator whose fitted ``rules_`` is a RuleSet.
+class RuleBasedRegressor(MultiOutputMixin, RegressorMixin, BaseEstimator):
+    """Base of the estimators whose fitted model is a rule set.
 
-    Gives :meth:`predict` (Eqs. (15)-(19)), :meth:`predict_derivatives`, the
-    read-only ``models_`` and the tags of a multi-output regressor to the T2FMP and
-    the estimators that wrap one. At fit the estimator sets ``rules_``,
-    ``n_features_in_`` (through ``validate_data``) and ``_single_output``
-    (whether ``y`` was 1-D).
+    Subclasses implement ``fit`` and end it with :meth:`_set_model`; this base gives
+    :meth:`predict`, :meth:`predict_derivatives`, ``models_`` and the tags of a
+    multi-output regressor. Not an estimator of its own.
+
+    Attributes
+    ----------
+    rules_ : RuleSet
+        The fitted model.
+    n_outputs_ : int
+        Number of outputs of ``y``.
+    output_ndim_ : {1, 2}
+        Dimensions of ``y`` at fit: :meth:`predict` returns 1-D outputs for 1.
+    transformer_ : transformer or None
+        The fitted transformer whose outputs the rules reproduce (a pose
+        primitive's), or None.
     """
+
+    def _set_model(self, rules, y, transformer=None):
+        """State the fitted model: ``rules_``, the output shape, the transformer.
+
+        Parameters
+        ----------
+        rules : RuleSet
+            The fitted model (or a value with its reproduction methods).
+        y : ndarray of shape (n_samples,) or (n_samples, n_outputs)
+            The validated outputs of the fit (their shape only).
+        transformer : transformer or None, default=None
+        """
+        self.rules_ = rules
+        self.n_outputs_ = 1 if y.ndim == 1 else int(y.shape[1])
+        self.output_ndim_ = 1 if y.ndim == 1 else 2
+        self.transformer_ = transformer
 
     @property
     def models_(self):
@@ -50,8 +88,9 @@ class RuleSetMixin(MultiOutputMixin):
         X : array-like of shape (n_samples, n_features)
             Query inputs.
         return_std : bool, default=False
-            Also return the standard deviation of each output from Eq. (19) (the
-            band around the trajectory).
+            Also return the standard deviation of each output (the band around
+            the trajectory: calibrated, or Eq. (19) as printed). Not for a pose
+            primitive: the band of a rotation vector is no band of a quaternion.
 
         Returns
         -------
@@ -61,10 +100,17 @@ class RuleSetMixin(MultiOutputMixin):
         """
         check_is_fitted(self, "rules_")  # the fitted value (cheaper than a scan)
         X = validate_data(self, X, dtype=np.float64, reset=False)
+        if return_std and self.transformer_ is not None:
+            raise ValueError(
+                "return_std=True is not available for a pose primitive; take the "
+                "band of the rules' outputs from rules_.predict."
+            )
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
             result = self.rules_.predict(X, return_std)
         _check_finite_result(result if return_std else [result], X)
-        if self._single_output:
+        if self.transformer_ is not None:
+            return self.transformer_.inverse_transform(result)
+        if self.output_ndim_ == 1:
             return (result[0][:, 0], result[1][:, 0]) if return_std else result[:, 0]
         return result
 
@@ -85,7 +131,9 @@ class RuleSetMixin(MultiOutputMixin):
             ``dY[n, r, i] = ∂ξ_r/∂s_i`` of shape (n_samples, n_outputs, n_features)
             and ``d2Y[n, r, i, j] = ∂²ξ_r/∂s_i∂s_j`` of shape (n_samples, n_outputs,
             n_features, n_features) (velocity and acceleration references for a
-            time input). Always 2-D in the outputs, also when ``y`` was 1-D.
+            time input). Always 2-D in the outputs, also when ``y`` was 1-D. For a
+            pose primitive, those of the rules' outputs (positions and rotation
+            vectors).
         """
         check_is_fitted(self, "rules_")  # the fitted value (cheaper than a scan)
         X = validate_data(self, X, dtype=np.float64, reset=False)

@@ -16,7 +16,7 @@ __getattr__, __dir__, __all__ = attach(
     __name__,
     {
         "..metrics": ["modulation_error_scorer"],
-        "._modulation": ["TrajectoryModulator"],
+        "._modulation": ["LearnedPrimitive", "TrajectoryModulator"],
         "._reference": ["ModulationReference", "modulation_reference"],
         "._rule_base": [
             "AUTO_THRESHOLD_FRACTION",
@@ -25,6 +25,7 @@ __getattr__, __dir__, __all__ = attach(
             "nearest_rules",
             "replacements",
         ],
+        "._superposed": ["CandidateEstimators", "Superposition"],
         "._superposition": [
             "TrajectorySuperposition",
             "keypoint_log_distances",

@@ -28,12 +28,13 @@ would not make the output ``ξ̂``. Two resolutions are available:
 
 from functools import cache
 from numbers import Real
+from typing import NamedTuple
 
 import numpy as np
-from sklearn.base import BaseEstimator, MetaEstimatorMixin, RegressorMixin, clone
+from sklearn.base import MetaEstimatorMixin, clone
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from ..fuzzy import RuleSetMixin, Type2FuzzyRegressor
+from ..fuzzy import RuleBasedRegressor, Type2FuzzyRegressor
 from ..orientation import model_outputs, pose_primitive_parts
 from ..utils import (
     HasMethods,
@@ -70,9 +71,42 @@ def _rows_at(rows, fixed, position):
     return mapped or None
 
 
-class TrajectoryModulator(
-    RuleSetMixin, MetaEstimatorMixin, RegressorMixin, BaseEstimator
-):
+class LearnedPrimitive(NamedTuple):
+    """What modulating a fitted primitive needs, computed once at ``fit``.
+
+    Shared, never changed, by the modulators that
+    :meth:`TrajectoryModulator.modulate` returns.
+
+    Attributes
+    ----------
+    rules : RuleSet
+        The learned models (of the transformer's outputs, for a pose primitive).
+    transformer : transformer or None
+        A pose primitive's transformer.
+    reference : ModulationReference
+        The least squares of the learned models on the reference inputs.
+    inverse_cache : dict
+        The inverse of the learned least-squares matrix, kept between calls.
+    input_range : ndarray of shape (2, n_inputs)
+        The training inputs' box (for ``via_constraints``).
+    centre_spacing : ndarray of shape (n_models,)
+        Median distance between neighbouring centre inputs per model (``ζ``).
+    """
+
+    rules: object
+    transformer: object
+    reference: object
+    inverse_cache: dict
+    input_range: np.ndarray
+    centre_spacing: np.ndarray
+
+    @property
+    def n_models(self):
+        """Number of learned output models."""
+        return self.rules.n_outputs
+
+
+class TrajectoryModulator(MetaEstimatorMixin, RuleBasedRegressor):
     """Via-point and end-point modulation of a T2FMP (Algorithm 2 of the paper).
 
     ``fit`` fits the primitive (a clone of ``estimator``) on the demonstrations and
@@ -315,17 +349,19 @@ class TrajectoryModulator(
         if sample_weight is not None:
             fit_params["sample_weight"] = sample_weight
         self.estimator_.fit(X, y, **fit_params)
-        self._check_primitive(X, y)
-        self._prepare(X)
+        rules, transformer = self._check_primitive(X, y)
+        self.learned_ = self._learned(rules, transformer, X)
+        self.n_outputs_ = 1 if y.ndim == 1 else y.shape[1]
+        self.output_ndim_ = 1 if y.ndim == 1 else 2
         via_inputs, via_outputs = check_via_points(
             self.via_inputs, self.via_outputs, self.n_features_in_, self.n_outputs_
         )
-        self._apply(via_inputs, via_outputs)
+        self._apply(self, via_inputs, via_outputs)
         return self
 
     def _check_primitive(self, X, y):
-        """The primitive exposes one type-2 fuzzy model per output of ``y`` (of
-        its transformer's output, for a pose primitive)."""
+        """The primitive's rules and transformer: one type-2 fuzzy model per
+        output of ``y`` (of its transformer's output, for a pose primitive)."""
         rules, transformer = pose_primitive_parts(self.estimator_)
         if rules is None:
             raise TypeError(
@@ -335,8 +371,7 @@ class TrajectoryModulator(
                 f"{type(self.estimator_).__name__}."
             )
         models = rules.models
-        self.n_outputs_ = 1 if y.ndim == 1 else y.shape[1]
-        n_outputs = self.n_outputs_
+        n_outputs = 1 if y.ndim == 1 else y.shape[1]
         if transformer is not None:
             n_outputs = model_outputs(transformer, y[:1].reshape(1, -1)).shape[1]
         n_inputs = models[0].centers.shape[1] - 1
@@ -346,37 +381,39 @@ class TrajectoryModulator(
                 f"input(s), but the data have {n_outputs} output(s) and {X.shape[1]} "
                 "input(s)."
             )
-        self._single_output = y.ndim == 1
-        self.transformer_ = transformer
-        self._learned_rules = rules
-        self._n_models = n_outputs
+        return rules, transformer
 
-    def _prepare(self, X):
-        """What :meth:`modulate` needs of the learned models, computed once."""
-        models = self._learned_rules.models
-        self._reference = modulation_reference(self._learned_rules, X)
-        self._inverse_cache = {}  # shared by the modulators that modulate() returns
-        self._input_range = np.stack([X.min(axis=0), X.max(axis=0)])
+    @staticmethod
+    def _learned(rules, transformer, X):
+        """The :class:`LearnedPrimitive` of the learned models, computed once."""
         n_inputs = X.shape[1]
-        self._centre_spacing = np.array(
-            [centre_spacing(model.centers[:, :n_inputs]) for model in models]
+        return LearnedPrimitive(
+            rules=rules,
+            transformer=transformer,
+            reference=modulation_reference(rules, X),
+            inverse_cache={},  # shared by the modulators that modulate() returns
+            input_range=np.stack([X.min(axis=0), X.max(axis=0)]),
+            centre_spacing=np.array(
+                [centre_spacing(model.centers[:, :n_inputs]) for model in rules.models]
+            ),
         )
 
     def _thresholds(self):
         """``ζ`` of every output model (read at each modulation, like via_coef)."""
         if isinstance(self.threshold, str):  # "auto"
-            return AUTO_THRESHOLD_FRACTION * self._centre_spacing
+            return AUTO_THRESHOLD_FRACTION * self.learned_.centre_spacing
         thresholds = np.asarray(self.threshold, dtype=float).ravel()
         if thresholds.size == 1:
-            thresholds = np.repeat(thresholds, self._n_models)
+            thresholds = np.repeat(thresholds, self.learned_.n_models)
         if (
             np.ndim(self.threshold) > 1
-            or thresholds.size != self._n_models
+            or thresholds.size != self.learned_.n_models
             or not np.all(thresholds >= 0)
         ):
             raise ValueError(
                 "threshold must be 'auto', a non-negative float or one non-negative "
-                f"float per output model ({self._n_models}), got {self.threshold!r}."
+                f"float per output model ({self.learned_.n_models}), got "
+                f"{self.threshold!r}."
             )
         return thresholds
 
@@ -384,16 +421,18 @@ class TrajectoryModulator(
         """Constraint rows per output: {output: [(via positions, C, d), ...]}."""
         rows = {}
         for constraint in self.via_constraints or []:
-            output = constraint_output(constraint, self._n_models, "via_constraints")
+            output = constraint_output(
+                constraint, self.learned_.n_models, "via_constraints"
+            )
             positions, C, d, _ = constraint.rows(
-                self.n_features_in_, n_via, self._input_range
+                self.n_features_in_, n_via, self.learned_.input_range
             )
             rows.setdefault(output, []).append((positions, C, d))
         return rows
 
     def _via_sets(self, via_inputs, via_outputs, constraint_rows):
         """Per output: the distinct via-points fixing it, their rows, constraints."""
-        tolerance = self._reference.tolerance
+        tolerance = self.learned_.reference.tolerance
         if len(via_inputs) and not np.isnan(via_outputs).any() and not constraint_rows:
             # Every output fixed at every via-point: one check for all outputs.
             inputs, _, position = distinct_via_points(
@@ -402,9 +441,9 @@ class TrajectoryModulator(
             if len(inputs) == len(via_inputs):
                 everyone = np.arange(len(via_inputs))
                 via_sets = [(via_inputs, column) for column in via_outputs.T]
-                return via_sets, [(everyone, everyone)] * self._n_models, {}
+                return via_sets, [(everyone, everyone)] * self.learned_.n_models, {}
         via_sets, positions, rows = [], [], {}
-        for r in range(self._n_models):
+        for r in range(self.learned_.n_models):
             fixed = np.flatnonzero(~np.isnan(via_outputs[:, r]))
             if fixed.size == 0:
                 via_sets.append(None)
@@ -420,28 +459,31 @@ class TrajectoryModulator(
                 rows[r] = mapped
         return via_sets, positions, rows
 
-    def _apply(self, via_inputs, via_outputs):
-        """Modulate every output model of the primitive (Algorithm 2, steps 1-3)."""
+    def _apply(self, target, via_inputs, via_outputs):
+        """Modulate every output model of the primitive (Algorithm 2, steps 1-3)
+        and state the result as the fitted model of ``target`` (this modulator at
+        :meth:`fit`, a new one in :meth:`modulate`)."""
+        learned = self.learned_
         n_via = via_inputs.shape[0]
         constraint_rows = self._constraint_rows(n_via) if n_via else {}
         # A pose primitive's rules meet the via-poses' positions and rotation vectors.
         via_sets, positions, rows = self._via_sets(
-            via_inputs, model_outputs(self.transformer_, via_outputs), constraint_rows
+            via_inputs, model_outputs(learned.transformer, via_outputs), constraint_rows
         )
         thresholds = self._thresholds()
         rules, structure = modulate_models(
-            self._learned_rules,
+            learned.rules,
             via_sets,
             thresholds=thresholds,
-            reference=self._reference,
+            reference=learned.reference,
             via_coef=self.via_coef,
             via_width=self.via_width,
             smoothing=self.smoothing,
             constraint_rows=rows,
             solver_options=self.solver_options,
-            cache=self._inverse_cache,
+            cache=learned.inverse_cache,
         )
-        shape = (self._n_models, n_via)
+        shape = (learned.n_models, n_via)
         via_rules = np.full(shape, -1)
         nearest_rules_ = np.full(shape, -1)
         replaced = np.full(shape, -1)
@@ -453,14 +495,14 @@ class TrajectoryModulator(
             via_rules[r, fixed] = first_via_rule + position
             nearest_rules_[r, fixed] = nearest[position]
             replaced[r, fixed] = np.where(replace, nearest, -1)[position]
-        self.rules_ = rules
-        self.threshold_ = thresholds
-        self.via_inputs_ = via_inputs
-        self.via_outputs_ = via_outputs
-        self.via_rules_ = via_rules
-        self.nearest_rules_ = nearest_rules_
-        self.replaced_rules_ = replaced
-        return self
+        target.rules_ = rules
+        target.transformer_ = learned.transformer
+        target.threshold_ = thresholds
+        target.via_inputs_ = via_inputs
+        target.via_outputs_ = via_outputs
+        target.via_rules_ = via_rules
+        target.nearest_rules_ = nearest_rules_
+        target.replaced_rules_ = replaced
 
     def modulate(self, via_inputs, via_outputs):
         """Apply new via-points to the learned models, without refitting.
@@ -498,69 +540,23 @@ class TrajectoryModulator(
         inputs, outputs = check_via_points(
             via_inputs, via_outputs, self.n_features_in_, self.n_outputs_
         )
-        return self._with_learned_state(via_inputs, via_outputs)._apply(
-            inputs, outputs
-        )
+        params = {name: getattr(self, name) for name in _parameter_names(type(self))}
+        params.update(via_inputs=via_inputs, via_outputs=via_outputs)
+        modulated = type(self)(**params)
+        # The learned state is shared, never changed after fit.
+        for name in self._SHARED:
+            if hasattr(self, name):
+                setattr(modulated, name, getattr(self, name))
+        self._apply(modulated, inputs, outputs)
+        return modulated
 
-    #: The fitted state of the learned primitive, which :meth:`modulate` shares with
-    #: the modulators it returns (:meth:`_with_learned_state`).
-    _LEARNED_STATE = (
+    #: The fitted attributes that :meth:`modulate` shares with the modulators it
+    #: returns: the learned primitive and the shape of its data.
+    _SHARED = (
         "estimator_",
+        "learned_",
         "n_features_in_",
         "feature_names_in_",
         "n_outputs_",
-        "_single_output",
-        "_reference",
-        "_inverse_cache",
-        "_input_range",
-        "_centre_spacing",
-        "transformer_",
-        "_learned_rules",
-        "_n_models",
+        "output_ndim_",
     )
-
-    def _with_learned_state(self, via_inputs, via_outputs):
-        """A new modulator with this one's parameters but the given via-points,
-        sharing the learned state named in :data:`_LEARNED_STATE`.
-
-        The constructor of the modulators that :meth:`modulate` returns: the new
-        one is fitted once :meth:`_apply` has modulated the learned models
-        through its via-points. Nothing of this modulator is changed, and what is
-        shared is never changed after :meth:`fit`.
-        """
-        params = {name: getattr(self, name) for name in _parameter_names(type(self))}
-        params.update(via_inputs=via_inputs, via_outputs=via_outputs)
-        modulator = type(self)(**params)
-        for name in self._LEARNED_STATE:
-            if hasattr(self, name):
-                setattr(modulator, name, getattr(self, name))
-        return modulator
-
-    def predict(self, X, return_std=False):
-        """The modulated trajectory at inputs ``X``, Eqs. (15)-(18).
-
-        For a pose primitive, the rules' outputs (positions and rotation vectors)
-        mapped back to poses by the primitive's transformer.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Query inputs.
-        return_std : bool, default=False
-            Also return the band of Eq. (19) (not for a pose primitive: the band
-            of a rotation vector is no band of a quaternion).
-
-        Returns
-        -------
-        y : ndarray of shape (n_samples,) or (n_samples, n_outputs)
-        std : ndarray of the same shape, only if ``return_std``
-        """
-        transformer = getattr(self, "transformer_", None)
-        if transformer is None:
-            return super().predict(X, return_std)
-        if return_std:
-            raise ValueError(
-                "return_std=True is not available for a pose primitive; take the "
-                "band of the rules' outputs from rules_.predict."
-            )
-        return transformer.inverse_transform(super().predict(X))

@@ -29,19 +29,14 @@ import warnings
 from numbers import Real
 
 import numpy as np
-from sklearn.base import MultiOutputMixin, RegressorMixin, clone
+from sklearn.base import clone
 from sklearn.utils import Bunch
 from sklearn.utils.validation import check_is_fitted, has_fit_parameter, validate_data
 
-from ..fuzzy import RuleSet
+from ..fuzzy import RuleBasedRegressor, RuleSet
 from ..orientation import common_transformer, model_outputs, pose_primitive_parts
-from ..utils import Interval, StrOptions, _BaseComposition, _fit_context, check_order
-from ._superposition_math import (
-    distance_products,
-    priority_derivatives,
-    squared_distances,
-    superposed_derivatives,
-)
+from ..utils import Interval, StrOptions, _BaseComposition, _fit_context
+from ._superposed import CandidateEstimators, Superposition
 from ._via_points import check_via_points
 
 # A keypoint counts as reached by a candidate within this fraction of the extent.
@@ -203,7 +198,7 @@ def _distinct_keypoints(inputs, outputs, owners):
     return inputs[keep], outputs[keep], owners[keep]
 
 
-class TrajectorySuperposition(MultiOutputMixin, RegressorMixin, _BaseComposition):
+class TrajectorySuperposition(RuleBasedRegressor, _BaseComposition):
     """Superposition of candidate trajectories through all their keypoints.
 
     Eqs. (23)-(25) of the paper: at every input, each candidate trajectory gets a
@@ -264,6 +259,13 @@ class TrajectorySuperposition(MultiOutputMixin, RegressorMixin, _BaseComposition
         The candidate each keypoint came from (-1: given in ``keypoints``).
     input_scale_ : float
         ``λ`` used (0 for ``distance="output"``).
+    rules_ : Superposition
+        The fitted model: the candidates (one rule set of all their models when
+        every candidate has fitted rules, else the candidates themselves), the
+        keypoints and the priorities' parameters, reproduced in one way for
+        :meth:`predict`, :meth:`predict_derivatives` and the exported evaluator.
+    output_ndim_ : {1, 2}
+        Dimensions of ``y`` at fit.
     transformer_ : fitted transformer or None
         For pose candidates, their common transformer: the candidates are blended
         in its space (positions and rotation vectors) and :meth:`predict` maps
@@ -409,7 +411,6 @@ class TrajectorySuperposition(MultiOutputMixin, RegressorMixin, _BaseComposition
             self, X, y, multi_output=True, y_numeric=True, dtype=np.float64
         )
         names, estimators = self._validate_estimators()
-        self._single_output = y.ndim == 1
         self.n_outputs_ = 1 if y.ndim == 1 else y.shape[1]
         fitted = []
         for estimator in estimators:
@@ -421,39 +422,39 @@ class TrajectorySuperposition(MultiOutputMixin, RegressorMixin, _BaseComposition
             fitted.append(candidate)
         self.estimators_ = fitted
         self.named_estimators_ = Bunch(**dict(zip(names, fitted, strict=True)))
-        y_model = self._model_space(y.reshape(len(y), -1))
-        self._check_candidate_outputs(names, X[:1])
-        self._rules = self._candidate_rules()
+        transformer = common_transformer(self.estimators_, y)
+        y_model = y.reshape(len(y), -1)
+        if transformer is not None:
+            # Pose candidates (a TransformedTargetRegressor around a T2FMP, or a
+            # wrapper around one) are blended in their transformer's space
+            # (positions and rotation vectors at one reference rotation) and mapped
+            # back to poses, so that the superposed quaternions are unit and meet
+            # the keypoint poses.
+            y_model = transformer.transform(y)
+        n_models = y_model.shape[1]
+        self._check_candidate_outputs(names, X[:1], n_models)
         self._collect_keypoints()
-        self._model_keypoints = model_outputs(self.transformer_, self.keypoint_outputs_)
         extent = np.ptp(y_model, axis=0)
         self.input_scale_ = self._input_scale(X, extent)
+        model = Superposition(
+            self._candidates(names, n_models),
+            len(self.estimators_),
+            self.keypoint_inputs_,
+            model_outputs(transformer, self.keypoint_outputs_),
+            self.input_scale_,
+            self.fuzzifier,
+        )
+        self._set_model(model, y, transformer)
         self._check_reached(float(np.max(extent)))
         return self
 
-    def _model_space(self, y):
-        """The outputs blended: ``y``, or for pose candidates their rules' outputs.
-
-        Pose candidates (a TransformedTargetRegressor around a T2FMP, or a
-        wrapper around one) are blended in their transformer's space (positions
-        and rotation vectors at one reference rotation) and mapped back to poses,
-        so that the superposed quaternions are unit and meet the keypoint poses.
-        """
-        self.transformer_ = common_transformer(self.estimators_, y)
-        if self.transformer_ is None:
-            self._n_models = self.n_outputs_
-            return y
-        y_model = self.transformer_.transform(y)
-        self._n_models = y_model.shape[1]
-        return y_model
-
-    def _check_candidate_outputs(self, names, X):
+    def _check_candidate_outputs(self, names, X, n_models):
         """Every candidate predicts the outputs of ``y``, one column per output."""
         for name, candidate in zip(names, self.estimators_, strict=True):
             rules = _fitted_rules(candidate)
             expected = self.n_outputs_
             if rules is not None:
-                n_outputs, expected = rules.n_outputs, self._n_models
+                n_outputs, expected = rules.n_outputs, n_models
             else:
                 prediction = np.asarray(candidate.predict(X))
                 n_outputs = 1 if prediction.ndim == 1 else prediction.shape[1]
@@ -520,38 +521,22 @@ class TrajectorySuperposition(MultiOutputMixin, RegressorMixin, _BaseComposition
             return 1.0
         return float(output_norm / input_norm)
 
-    def _candidate_rules(self):
-        """The rule sets of every candidate as one, or None if one has none."""
+    def _candidates(self, names, n_models):
+        """The candidates reproduced together: the rule set of all their models
+        when every candidate has fitted rules, else the candidates themselves."""
         rules = [_fitted_rules(candidate) for candidate in self.estimators_]
-        if any(r is None or r.n_outputs != self._n_models for r in rules):
-            return None
-        return RuleSet.concatenate(rules)
-
-    def _candidate_outputs(self, X):
-        """Predictions of every candidate, ``(n_candidates, n_samples, n_outputs)``.
-
-        When every candidate has fitted rules (``rules_``, a RuleSet: a T2FMP, a
-        modulator), all their output models are reproduced in one pass of the rule
-        set concatenated at fit (``X`` is validated once, here, instead of once
-        per candidate).
-        """
-        n_candidates = len(self.estimators_)
-        if self._rules is not None:
-            outputs = self._rules.predict(X).reshape(X.shape[0], n_candidates, -1)
-            return outputs.transpose(1, 0, 2)
-        outputs = np.empty((n_candidates, X.shape[0], self.n_outputs_))
-        for u, candidate in enumerate(self.estimators_):
-            outputs[u] = np.asarray(candidate.predict(X), dtype=float).reshape(
-                X.shape[0], self.n_outputs_
-            )
-        return outputs
+        if all(r is not None and r.n_outputs == n_models for r in rules):
+            return RuleSet.concatenate(rules)
+        pairs = list(zip(names, self.estimators_, strict=True))
+        return CandidateEstimators(pairs, n_models)
 
     def _check_reached(self, extent):
         """Warn about keypoints that no candidate passes through."""
         if len(self.keypoint_inputs_) == 0:
             return
-        outputs = self._candidate_outputs(self.keypoint_inputs_)
-        gap = np.nan_to_num(np.abs(outputs - self._model_keypoints[None]), nan=0.0)
+        outputs = self.rules_.candidate_outputs(self.keypoint_inputs_)
+        gap = np.abs(outputs - self.rules_.keypoint_outputs[None])
+        gap = np.nan_to_num(gap, nan=0.0)
         missed = np.flatnonzero(gap.max(axis=2).min(axis=0) > _REACH_RTOL * extent)
         if missed.size:
             warnings.warn(
@@ -561,16 +546,6 @@ class TrajectorySuperposition(MultiOutputMixin, RegressorMixin, _BaseComposition
                 UserWarning,
                 stacklevel=3,
             )
-
-    def _memberships(self, X, outputs):
-        log_distances = keypoint_log_distances(
-            outputs,
-            self._model_keypoints,
-            inputs=X,
-            keypoint_inputs=self.keypoint_inputs_,
-            input_scale=self.input_scale_,
-        )
-        return superposition_memberships(log_distances, self.fuzzifier)
 
     def candidate_memberships(self, X):
         """The priority of every candidate at inputs ``X``, Eq. (24).
@@ -587,91 +562,4 @@ class TrajectorySuperposition(MultiOutputMixin, RegressorMixin, _BaseComposition
         """
         check_is_fitted(self)
         X = validate_data(self, X, dtype=np.float64, reset=False)
-        return self._memberships(X, self._candidate_outputs(X))
-
-    def predict(self, X):
-        """The superposed trajectory at inputs ``X``, Eq. (25).
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Inputs.
-
-        Returns
-        -------
-        y : ndarray of shape (n_samples,) or (n_samples, n_outputs)
-            1-D when ``y`` was 1-D at fit.
-        """
-        check_is_fitted(self)
-        X = validate_data(self, X, dtype=np.float64, reset=False)
-        outputs = self._candidate_outputs(X)
-        trajectory = superpose(outputs, self._memberships(X, outputs))
-        if self.transformer_ is not None:
-            return self.transformer_.inverse_transform(trajectory)
-        return trajectory[:, 0] if self._single_output else trajectory
-
-    def predict_derivatives(self, X, order=2):
-        """The superposed trajectory and its derivatives in the inputs, analytic.
-
-        Eq. (25) differentiated with the priorities of Eq. (24) (see
-        :mod:`~t2fmp_sklearn.primitives._superposition_math`): ``∇ξ = Σ_u (μ_u ∇ξ_u
-        + ξ_u ∇μ_u)`` and likewise the Hessian, from the candidates' own
-        derivatives.
-
-        Parameters
-        ----------
-        X : array-like of shape (n_samples, n_features)
-            Query inputs.
-        order : {0, 1, 2}, default=2
-            Highest derivative order: 1 for the velocity, 2 for the acceleration
-            too (for a time input).
-
-        Returns
-        -------
-        derivatives : list of ndarray
-            ``[Y, dY, d2Y]`` up to ``order``, shaped as those of
-            :meth:`Type2FuzzyRegressor.predict_derivatives
-            <t2fmp_sklearn.Type2FuzzyRegressor.predict_derivatives>`.
-
-        Raises
-        ------
-        TypeError
-            If a candidate that is not a fuzzy model has no
-            ``predict_derivatives``.
-        """
-        check_is_fitted(self)
-        X = validate_data(self, X, dtype=np.float64, reset=False)
-        order = check_order(order)
-        candidates = self._candidate_derivatives(X, order)
-        distances = squared_distances(
-            candidates,
-            X,
-            self.keypoint_inputs_,
-            self._model_keypoints,
-            self.input_scale_,
-        )
-        priorities = priority_derivatives(distance_products(distances), self.fuzzifier)
-        return superposed_derivatives(candidates, priorities)
-
-    def _candidate_derivatives(self, X, order):
-        """The candidates' outputs and derivatives, ``(U, n, O, ...)`` each."""
-        U, O = len(self.estimators_), self.n_outputs_
-        if self._rules is not None:
-            parts = self._rules.predict_derivatives(X, order)
-            return [
-                np.moveaxis(part.reshape((X.shape[0], U, O) + part.shape[2:]), 1, 0)
-                for part in parts
-            ]
-        per_candidate = []
-        for (name, _), candidate in zip(self.estimators, self.estimators_, strict=True):
-            method = getattr(candidate, "predict_derivatives", None)
-            if method is None:
-                raise TypeError(
-                    f"Candidate {name!r} ({type(candidate).__name__}) has no "
-                    "predict_derivatives method: the derivatives of a superposition "
-                    "need those of every candidate."
-                )
-            per_candidate.append(method(X, order=order))
-        return [
-            np.stack([parts[i] for parts in per_candidate]) for i in range(order + 1)
-        ]
+        return self.rules_.priorities(X)

@@ -78,7 +78,7 @@ def test_prediction_matches_naive_block_formulas(n_features):
     assert_allclose(mean, naive_mean, rtol=1e-9, atol=1e-12)
     naive_std = np.sqrt(np.diagonal(naive_cov, axis1=1, axis2=2))
     assert_allclose(std, naive_std, rtol=1e-7, atol=1e-10)
-    assert_allclose(kmp._predict_mean_cov(query)[1], naive_cov, atol=1e-10)
+    assert_allclose(kmp.predict_distribution(query)[1], naive_cov, atol=1e-10)
 
 
 def test_reference_is_the_gmr_of_the_demonstrations(letter, kmp):
@@ -154,8 +154,8 @@ def test_edited_system_equals_the_factorised_edited_matrix(removed, n_appended):
 
 def _refactorised(model):
     """A copy of ``model`` whose factors come from a full factorisation."""
-    return model._with_database(
-        (model.reference_inputs_, model.reference_means_, model.reference_covariances_)
+    return model.with_database(
+        model.reference_inputs_, model.reference_means_, model.reference_covariances_
     )
 
 
@@ -323,7 +323,7 @@ def test_superposition_fuses_gaussians_with_scaled_precisions(letter):
     fused = kmp_superpose([low, high], _first_half, grid)
     gammas = _first_half(grid)
     (mean_a, cov_a), (mean_b, cov_b) = (
-        est._predict_mean_cov(grid) for est in (low, high)
+        est.predict_distribution(grid) for est in (low, high)
     )
     for n in range(grid.shape[0]):
         # (Σ_u / γ_u)^-1 written out, skipping zero priorities.

@@ -71,5 +71,6 @@ def test_skops_file_leaves_out_the_packed_stack(every_fitted, name, tmp_path):
     assert "RuleSet" in schema
     assert "ModelStack" not in schema
     loaded = skops_io.load(path, trusted=skops_io.get_untrusted_types(file=path))
-    rules = getattr(loaded, "rules_", None) or loaded._rules
+    # A superposition's rules hold its candidates' rule set.
+    rules = getattr(loaded.rules_, "candidates", loaded.rules_)
     assert rules._stack is None  # rebuilt on first use

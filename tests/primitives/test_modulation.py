@@ -296,8 +296,8 @@ def test_inverse_of_the_learned_least_squares_is_shared_and_reused(fitted):
     via_inputs, via_outputs = _three_via_points(fitted)
     first = fitted.modulate(via_inputs, via_outputs)
     second = first.modulate(via_inputs + 0.1, via_outputs)
-    assert second._inverse_cache is fitted._inverse_cache
-    assert list(fitted._inverse_cache) == [fitted.smoothing]
+    assert second.learned_.inverse_cache is fitted.learned_.inverse_cache
+    assert list(fitted.learned_.inverse_cache) == [fitted.smoothing]
     np.testing.assert_allclose(second.predict(via_inputs + 0.1), via_outputs, atol=1e-9)
 
 
@@ -521,8 +521,8 @@ def test_least_squares_solutions_diverge_least(fitted, letter):
     the slopes that the closed forms fix: the divergence on the reference grid can
     only decrease along that chain (up to the small anchoring)."""
     times, values = [0.45, 1.25, 1.8], [3.0, -4.0, 6.0]
-    reference = fitted._reference.inputs
-    learned = fitted._reference.outputs[:, 0]
+    reference = fitted.learned_.reference.inputs
+    learned = fitted.learned_.reference.outputs[:, 0]
 
     def divergence(via_coef):
         model, _, _ = _modulate_output(fitted, letter, via_coef, times, values)
@@ -558,7 +558,7 @@ def test_slope_constraint_on_the_via_rules(fitted, via_coef):
         via_coef=via_coef,
         via_constraints=[SlopeBounds(lower=-1.0, upper=1.0, output=0, rules=[1])],
     )
-    letter_X = fitted._reference.inputs
+    letter_X = fitted.learned_.reference.inputs
     constrained.fit(letter_X, fitted.estimator_.predict(letter_X))
     model = constrained.models_[0]
     slope = model.lower_coef[constrained.via_rules_[0, 1], 1]
@@ -570,7 +570,7 @@ def test_slope_constraint_on_the_via_rules(fitted, via_coef):
 
 
 def test_infeasible_via_constraint_is_an_error(fitted):
-    X = fitted._reference.inputs
+    X = fitted.learned_.reference.inputs
     bounded = TrajectoryModulator(
         FrozenEstimator(fitted.estimator_),
         via_inputs=[[1.0]],
