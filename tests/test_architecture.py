@@ -137,3 +137,46 @@ def test_packed_reproduction_needs_numpy_alone():
     X = np.linspace(-1.0, 2.0, 7)[:, None]
     np.testing.assert_allclose(values, predict_model(model, X), rtol=1e-12)
     assert np.all(np.isfinite(hessians))
+
+
+#: The namedtuple API: the one exception to "no private attribute of another object".
+NAMEDTUPLE_API = {"_replace", "_fields", "_asdict", "_make", "_field_defaults"}
+
+
+def _private_reads(tree):
+    """``(line, expression)`` of every read of another object's private attribute:
+    ``other._name`` and ``getattr(other, "_name")``, ``self`` and ``cls`` aside."""
+    for node in ast.walk(tree):
+        if (
+            isinstance(node, ast.Attribute)
+            and node.attr.startswith("_")
+            and not (node.attr.startswith("__") and node.attr.endswith("__"))
+            and node.attr not in NAMEDTUPLE_API
+            and not (isinstance(node.value, ast.Name) and node.value.id in ("self", "cls"))
+        ):
+            yield node.lineno, ast.unparse(node)
+        if (
+            isinstance(node, ast.Call)
+            and isinstance(node.func, ast.Name)
+            and node.func.id in ("getattr", "hasattr", "setattr", "delattr")
+            and len(node.args) >= 2
+            and isinstance(node.args[1], ast.Constant)
+            and isinstance(node.args[1].value, str)
+            and node.args[1].value.startswith("_")
+            and not (isinstance(node.args[0], ast.Name) and node.args[0].id in ("self", "cls"))
+        ):
+            yield node.lineno, ast.unparse(node)
+
+
+def test_private_read_detector_finds_attribute_and_getattr_reads():
+    tree = ast.parse(
+        "a = est._rules\nb = getattr(est, '_cache')\nc = self._own\n"
+        "d = model._replace(x=1)\ne = type(x).__name__\n"
+    )
+    assert [line for line, _ in _private_reads(tree)] == [1, 2]
+
+
+@pytest.mark.parametrize("path", MODULES, ids=_name)
+def test_no_private_attribute_of_another_object_is_read(path):
+    reads = list(_private_reads(ast.parse(path.read_text(encoding="utf-8"))))
+    assert not reads, f"{_name(path)} reads private attributes: {reads}"

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from ..primitives._superposed import Superposition
+from ..primitives import Superposition
 from ..utils import check_order
 from ._format import (
     GMR_FIELDS,

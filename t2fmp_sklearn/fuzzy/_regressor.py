@@ -141,6 +141,14 @@ def _constraints_by_output(constraints, n_outputs):
     return grouped
 
 
+def _identification_options(estimator):
+    """The parameters of Eqs. (8)-(14) of ``estimator``, as the identification
+    takes them."""
+    return IdentificationOptions(
+        **{name: getattr(estimator, name) for name in IdentificationOptions._fields}
+    )
+
+
 def refit_consequents(
     estimator, X, y, *, constraints=None, sample_weight=None, groups=None
 ):
@@ -190,7 +198,7 @@ def refit_consequents(
             demo_weights if sample_weight is None else sample_weight * demo_weights
         )
     grouped = _constraints_by_output(constraints, estimator.n_outputs_)
-    options = estimator._identification_options()
+    options = _identification_options(estimator)
     input_range = np.stack([X.min(axis=0), X.max(axis=0)])
     models = []
     with single_blas_thread():
@@ -275,7 +283,7 @@ def leave_one_out_residuals(estimator, X, y, groups=None):
     X, Y = X[order], Y[order]
     groups = None if groups is None else groups[order]
     starts = demonstration_starts(groups)
-    options = estimator._identification_options()
+    options = _identification_options(estimator)
     residuals = np.empty_like(Y)
     for r, (model, units) in enumerate(
         zip(estimator.rules_, data_units(X, Y), strict=True)
@@ -698,7 +706,7 @@ class Type2FuzzyRegressor(RuleBasedRegressor):
         seeds = check_random_state(self.random_state).randint(
             np.iinfo(np.int32).max, size=self.n_outputs_
         )
-        options = self._identification_options()
+        options = _identification_options(self)
         input_range = np.stack([X.min(axis=0), X.max(axis=0)])
         all_units = data_units(X, Y)
         # The inputs are standardised alike for every output (data_units).
@@ -753,8 +761,3 @@ class Type2FuzzyRegressor(RuleBasedRegressor):
         """The constraints grouped by the output they name."""
         return _constraints_by_output(self.constraints, self.n_outputs_)
 
-    def _identification_options(self):
-        """The parameters of Eqs. (8)-(14), as the identification takes them."""
-        return IdentificationOptions(
-            **{name: getattr(self, name) for name in IdentificationOptions._fields}
-        )

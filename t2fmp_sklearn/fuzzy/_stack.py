@@ -89,7 +89,7 @@ class ModelStack:
         if antecedents is None:
             self._pack_antecedents()
         else:
-            antecedents._check_same_rules(self.models)
+            antecedents.check_same_rules(self.models)
             for name in _ANTECEDENT_ARRAYS:
                 setattr(self, name, getattr(antecedents, name))
         # The lower and upper coefficients, transposed: (2, n_models, p, n_rules_max).
@@ -210,7 +210,7 @@ class ModelStack:
         self.packed = np.flatnonzero(affine)
         self.staged = np.flatnonzero(~affine)
 
-    def _check_same_rules(self, models):
+    def check_same_rules(self, models):
         """Raise unless ``models`` have the rules of this stack's, one for one."""
         if len(models) != len(self.models) or any(
             new.n_rules != old.n_rules
