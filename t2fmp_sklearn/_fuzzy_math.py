@@ -70,6 +70,15 @@ def standardization(X, sample_weight=None):
     return mean * peak, np.where(constant, 1.0, spread * peak)
 
 
+def log_gain(scale):
+    """``log det(S)^(2/d)`` of the diagonal ``S = diag(scale)``, overflow-free.
+
+    The one gain of a change of units: squared distances in a norm of determinant
+    ``ρ`` (Eq. (6)) scale by ``det(S)^(2/d)`` when the data are divided by ``S``.
+    """
+    return 2.0 * float(np.mean(np.log(scale)))
+
+
 def check_representable(scale, what):
     """Raise a ValueError if a feature's spread has no normal float64 square.
 
@@ -386,14 +395,16 @@ def block_memberships(distances, exponent, positive=False):
     return normalize_memberships(membership_ratios(distances, exponent, positive))
 
 
-def membership_ratios(distances, exponent, positive=False):
+def membership_ratios(distances, exponent, positive=False, overwrite=False):
     """Eq. (5) before its normalisation: ``(D_min / D_l) ** exponent``.
 
     Proportional to the memberships of :func:`block_memberships` (a sample's
     ratios in a set, divided by their sum, are its memberships), in [0, 1] with a
     one at each sample's nearest cluster: what a quantity that is a ratio of sums
     of memberships (the blend of Eq. (18)) needs, without the normalisation's two
-    passes. Parameters as :func:`block_memberships`.
+    passes. Parameters as :func:`block_memberships`; ``overwrite`` lets the
+    ratios of positive distances take the place of ``distances`` (one array of
+    samples × rules fewer).
 
     Returns
     -------
@@ -401,7 +412,7 @@ def membership_ratios(distances, exponent, positive=False):
     """
     smallest = distances.min(axis=-2, keepdims=True)
     if positive:  # no zero distance: three passes fewer over the memberships
-        ratio = np.divide(smallest, distances)
+        ratio = np.divide(smallest, distances, out=distances if overwrite else None)
     else:
         ratio = np.maximum(distances, TINY)
         np.divide(np.maximum(smallest, TINY), ratio, out=ratio)  # in [0, 1]

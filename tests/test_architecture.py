@@ -143,6 +143,11 @@ def test_packed_reproduction_needs_numpy_alone():
 NAMEDTUPLE_API = {"_replace", "_fields", "_asdict", "_make", "_field_defaults"}
 
 
+def _own(node):
+    """Whether ``node`` is ``self`` or ``cls``."""
+    return isinstance(node, ast.Name) and node.id in ("self", "cls")
+
+
 def _private_reads(tree):
     """``(line, expression)`` of every read of another object's private attribute:
     ``other._name`` and ``getattr(other, "_name")``, ``self`` and ``cls`` aside."""
@@ -152,7 +157,7 @@ def _private_reads(tree):
             and node.attr.startswith("_")
             and not (node.attr.startswith("__") and node.attr.endswith("__"))
             and node.attr not in NAMEDTUPLE_API
-            and not (isinstance(node.value, ast.Name) and node.value.id in ("self", "cls"))
+            and not _own(node.value)
         ):
             yield node.lineno, ast.unparse(node)
         if (
@@ -163,7 +168,7 @@ def _private_reads(tree):
             and isinstance(node.args[1], ast.Constant)
             and isinstance(node.args[1].value, str)
             and node.args[1].value.startswith("_")
-            and not (isinstance(node.args[0], ast.Name) and node.args[0].id in ("self", "cls"))
+            and not _own(node.args[0])
         ):
             yield node.lineno, ast.unparse(node)
 

@@ -47,6 +47,7 @@ from .._fuzzy_math import (
     cluster_memberships,
     fast_power,
     fuzzy_covariances,
+    log_gain,
     moments_to_covariances,
     norm_factors_from_eigen,
     norm_inducing_matrices,
@@ -308,7 +309,7 @@ def _in_data_units(state, mean, scale):
     ``F = S F_z S`` and ``A = det(S)^(2/d) S^-1 A_z S^-1``, so that Eq. (6) holds for
     the reported matrices; distances scale by ``det(S)^(2/d)``.
     """
-    unit_gain = np.exp(2.0 * np.mean(np.log(scale)))
+    unit_gain = np.exp(log_gain(scale))
     return (
         mean + state.centers * scale,
         state.covariances * np.outer(scale, scale),
@@ -317,7 +318,7 @@ def _in_data_units(state, mean, scale):
     )
 
 
-def _partition(X, config, sample_weight, random_state):
+def _partition(X, config, sample_weight, random_state, standardised=False):
     """:func:`gustafson_kessel` of ``X`` with the parameters of ``config``.
 
     Parameters
@@ -327,22 +328,28 @@ def _partition(X, config, sample_weight, random_state):
         The parameters (not validated here).
     sample_weight : ndarray of shape (n_samples,) or None
     random_state : int, RandomState instance or None
+    standardised : bool, default=False
+        ``X`` is already in standardised units (the caller's), where the
+        optimisation runs as it is and the result stays.
 
     Returns
     -------
     result : GKResult
     """
     random_state = check_random_state(random_state)
-    mean, scale = standardization(X, sample_weight)
-    check_representable(scale, "X")
-    Z = (X - mean) / scale
+    if standardised:
+        Z = X
+    else:
+        mean, scale = standardization(X, sample_weight)
+        check_representable(scale, "X")
+        Z = (X - mean) / scale
     ctx = _standard_context(Z, config, sample_weight)
     init, n_init = config.init, config.n_init
     if not isinstance(init, str):
         init = np.asarray(init, dtype=float)
         if not np.all(np.isfinite(init)):
             raise ValueError("init centres must be finite.")
-        init, n_init = (init - mean) / scale, 1
+        init, n_init = (init if standardised else (init - mean) / scale), 1
     best = None
     with single_blas_thread():
         for _ in range(n_init):
@@ -360,7 +367,13 @@ def _partition(X, config, sample_weight, random_state):
     # time input) makes the result independent of the seeding's cluster order.
     order = np.lexsort(state.centers.T[::-1])
     state = _State(*(field[order] for field in state[:4]), state.objective)
-    centers, covariances, norm_matrices, objective = _in_data_units(state, mean, scale)
+    if standardised:
+        centers, covariances, norm_matrices = state[:3]
+        objective = state.objective
+    else:
+        centers, covariances, norm_matrices, objective = _in_data_units(
+            state, mean, scale
+        )
     return GKResult(
         centers=centers,
         covariances=covariances,
@@ -635,7 +648,15 @@ class GKClustering(
                 f"got {shape}."
             )
 
-    def partition(self, X, sample_weight=None, random_state=None, *, subject=None):
+    def partition(
+        self,
+        X,
+        sample_weight=None,
+        random_state=None,
+        *,
+        subject=None,
+        standardised=False,
+    ):
         """The G-K partition of validated data with this configuration.
 
         Runs the alternating optimisation with every parameter of this estimator
@@ -654,12 +675,18 @@ class GKClustering(
         subject : str, default=None
             What the clustering is for, named in the warning (``"output 1 of
             Type2FuzzyRegressor"``); None for this estimator's own fit.
+        standardised : bool, default=False
+            ``X`` is already standardised by the caller (the fuzzy regressor
+            standardises its data once, for every step of the identification):
+            the optimisation runs on it as it is and the partition is returned
+            in its units. Otherwise ``X`` is standardised here and the partition
+            returned in the units of ``X``.
 
         Returns
         -------
         result : GKResult
         """
-        result = _partition(X, self, sample_weight, random_state)
+        result = _partition(X, self, sample_weight, random_state, standardised)
         if not result.converged:
             what = "GKClustering" if subject is None else f"The clustering of {subject}"
             warnings.warn(

@@ -180,8 +180,34 @@ def _pack_line(pack):
     return centers[:, None], softening[:, None], scaled, rule_scale[:, :, None]
 
 
+def _line_ratios(pack, s):
+    """The ratios of Eq. (5) on ``(s - c)² + δ / a²`` (one input), shape
+    (n_models, n_rules_max, n), formed in place in one array."""
+    centers, softening, _, _ = pack.line()
+    D = np.subtract(s, centers)  # (R L, n)
+    np.multiply(D, D, out=D)
+    D += softening
+    D = D.reshape(*pack.shape, s.size)
+    return membership_ratios(D, pack.exponent, positive=True, overwrite=True)
+
+
+def _line_values(pack, s):
+    """The reproduction ``y`` (n, n_models) of the one-input path: each bound's
+    sums ``Σ ρ g [c_0, c_1, 1]`` in one product, then ``Σ_b (N_0 + N_1 s) / W``."""
+    ratios = _line_ratios(pack, s)
+    sums = np.matmul(pack.line()[2], ratios)  # (R, 2 (p + 1), n)
+    sums = sums.reshape(pack.shape[0], 2, 3, s.size)
+    values = sums[:, :, 1] * s
+    values += sums[:, :, 0]
+    values /= sums[:, :, 2]
+    return values.sum(axis=1).T
+
+
 def _line_terms(pack, s, order):
     """Ratios and their derivatives on ``(s - c)² + δ / a²`` (one input).
+
+    Every pass but the first works in place: on long inputs the passes over
+    samples × rules, not the arithmetic, set the cost.
 
     Returns
     -------
@@ -190,20 +216,29 @@ def _line_terms(pack, s, order):
     gains : ndarray
     """
     centers, softening, gains, _ = pack.line()
-    d = np.subtract(s, centers)  # (R L, n)
+    shape = (*pack.shape, s.size)
+    q = pack.exponent
+    if order == 0:
+        return _line_ratios(pack, s)[:, :, None], gains
+    d = np.subtract(s, centers)
     D = d * d
     D += softening
-    D = D.reshape(*pack.shape, -1)
-    ratios = membership_ratios(D, pack.exponent, positive=True)
-    if order == 0:
-        return ratios[:, :, None, :], gains
-    q = pack.exponent
-    u = d.reshape(D.shape) / D  # ∂D/∂s / (2 D)
-    terms = np.empty(D.shape[:2] + (order + 1,) + D.shape[2:])
+    D = D.reshape(shape)
+    terms = np.empty(shape[:2] + (order + 1,) + shape[2:])
+    ratios = membership_ratios(D, q, positive=True)
     terms[:, :, 0] = ratios
-    terms[:, :, 1] = (-2.0 * q) * ratios * u
+    u = d.reshape(shape)
+    u /= D  # ∂D/∂s / (2 D)
+    first = terms[:, :, 1]
+    np.multiply(ratios, u, out=first)
+    first *= -2.0 * q
     if order > 1:
-        terms[:, :, 2] = ratios * ((4.0 * (q * q + q)) * u * u - (2.0 * q) / D)
+        second = terms[:, :, 2]
+        np.multiply(u, u, out=second)
+        second *= 4.0 * (q * q + q)
+        np.divide(2.0 * q, D, out=D)
+        second -= D
+        second *= ratios
     return terms, gains
 
 
@@ -289,11 +324,14 @@ def _quotients(T, X, order):
     return result
 
 
-def _packed_block(pack, X, order):
-    """The packed path on one block of samples: ``[y, dy, d2y]`` and the ratios."""
+def _packed_block(pack, X, order, ratios=True):
+    """The packed path on one block of samples: ``[y, dy, d2y]`` and the ratios
+    (None unless ``ratios``)."""
     n_models = pack.shape[0]
     n_inputs = X.shape[1]
     line = pack.line()
+    if line is not None and order == 0 and not ratios:
+        return [_line_values(pack, X[:, 0])], None
     if line is not None:
         terms, gains = _line_terms(pack, X[:, 0], order)
     else:
@@ -301,6 +339,8 @@ def _packed_block(pack, X, order):
     size = terms.shape[2]
     products = np.matmul(gains, terms.reshape(n_models, terms.shape[1], -1))
     T = products.reshape(n_models, 2, n_inputs + 2, size, -1).transpose(2, 1, 0, 3, 4)
+    if not ratios:
+        return _quotients(T, X, order), None
     # The ratios of the memberships: those of the one-input path carry a^(-2q).
     ratios = terms[:, :, 0] if line is None else terms[:, :, 0] * line[3]
     return _quotients(T, X, order), ratios
@@ -548,27 +588,38 @@ def _affine_weights(stack, X, order):
         return interval_weights(stack, X, order, staged=True)
     R, L = stack.shape
     real = stack.real
-    z = (stack.projection @ X.T - stack.offsets).reshape(R, L, stack.n_inputs, -1)
-    z = np.where(real[:, :, None, None], z, 0.0)
-    D = np.where(real[:, :, None], np.einsum("rlin,rlin->rln", z, z), np.inf)
+    padded = not real.all()
+    z = stack.projection @ X.T
+    z -= stack.offsets
+    z = z.reshape(R, L, stack.n_inputs, -1)
+    if padded:
+        z[~real] = 0.0
+    D = np.einsum("rlin,rlin->rln", z, z)
+    if padded:
+        D[~real] = np.inf
     D += stack.softening
     q = float(stack.exponent)
     mu = normalize_memberships(membership_ratios(D, q, positive=True))
     gain = 1.0 - stack.spread  # (R, L, 1)
     gains = np.stack([gain + LOWER_FLOOR, gain])  # (2, R, L, 1)
-    offsets = np.stack([np.zeros_like(gain), stack.spread])
-    bounds = gains * mu + offsets
-    totals = bounds.sum(axis=2, keepdims=True)
-    w = bounds / totals
+    w = gains * mu  # the bounds, then the weights in place
+    w[1] += stack.spread
+    totals = w.sum(axis=2, keepdims=True)
+    w /= totals
     if order == 0:
         return mu, w, None, None
-    gD = 2.0 * np.einsum("rlji,rljn->rlin", stack.factors_t, z)
-    glog = gD / D[:, :, None, :]
-    mean = np.einsum("rln,rlin->rin", mu, glog)[:, None]
-    gmu = q * mu[:, :, None, :] * (mean - glog)
-    gbounds = gains[..., None] * gmu  # (2, R, L, I, n)
-    gtotals = gbounds.sum(axis=2, keepdims=True)
-    gw = (gbounds - w[..., None, :] * gtotals) / totals[..., None, :]
+    # ∇ log D, then ∇μ = q μ (Σ_k μ_k ∇log D_k - ∇log D_l), in place.
+    gmu = np.einsum("rlji,rljn->rlin", stack.factors_t, z)
+    gmu *= 2.0
+    gmu /= D[:, :, None, :]
+    mean = np.einsum("rln,rlin->rin", mu, gmu)[:, None]
+    np.subtract(mean, gmu, out=gmu)
+    gmu *= mu[:, :, None, :]
+    gmu *= q
+    gw = gains[..., None] * gmu  # ∇ of the bounds, (2, R, L, I, n)
+    gtotals = gw.sum(axis=2, keepdims=True)
+    gw -= w[..., None, :] * gtotals
+    gw /= totals[..., None, :]
     return mu, w, gw, None
 
 
@@ -601,7 +652,9 @@ def blend(stack, X, order=0, memberships=False):
         if X.shape[0] == 1 and not memberships and pack.row() is not None:
             fast = _packed_row(pack, X[0], order)
         else:
-            fast, ratios = _packed_block(pack, X, order)
+            fast, ratios = _packed_block(
+                pack, X, order, memberships or packed.size < n_models
+            )
         if packed.size == n_models:
             if memberships:
                 return fast, normalize_memberships(ratios)

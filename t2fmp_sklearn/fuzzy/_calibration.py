@@ -149,21 +149,23 @@ class ConsequentProblem:
             local[:, :, p * p : p * p + p],
             local[:, :, p * p + p :],
         ]
-        # The type-reduced designs B (centres) and U (spreads): (2, L p, n).
-        both = (self._weights[:, :, None, :] * S_t[None, None]).reshape(
-            2, n_rules * p, n_samples
+        # The type-reduced designs B (centres) and U (spreads), (L p, n) each, and
+        # the target, as the rows of one array.
+        size = n_rules * p
+        rows = np.empty((2 * size + 1, n_samples))
+        np.multiply(
+            self._weights[:, :, None, :],
+            S_t[None, None],
+            out=rows[: 2 * size].reshape(2, n_rules, p, n_samples),
         )
-        self.design_t, self.spread_design_t = both
+        rows[-1] = target
+        self.design_t, self.spread_design_t = rows[:size], rows[size : 2 * size]
         if consequent == "global":
             # Bᵀ W [B, U, ξ] per demonstration: (P, 2P + 1) each.
-            columns = np.concatenate(
-                [both.reshape(-1, n_samples), target[None]]
-            ).T  # (n, 2P + 1)
             weighted = self.design_t * sw
             blocks = np.stack(
-                [weighted[:, a:b] @ columns[a:b] for a, b in self.segments]
+                [weighted[:, a:b] @ rows[:, a:b].T for a, b in self.segments]
             )
-            size = n_rules * p
             self._global = [
                 blocks[:, :, :size],
                 blocks[:, :, size : 2 * size],

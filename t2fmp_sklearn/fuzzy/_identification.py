@@ -293,6 +293,7 @@ def fit_antecedents(
         sample_weight,
         seed,
         subject=f"output {output} of Type2FuzzyRegressor",
+        standardised=True,
     )
     n_rules = gk.centers.shape[0]
     memberships = gk.memberships  # (n_samples, n_rules), Eq. (5) on d_r(k)

@@ -14,7 +14,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._fuzzy_math import check_representable, standardization
+from .._fuzzy_math import check_representable, log_gain, standardization
 
 
 class DataUnits(NamedTuple):
@@ -72,11 +72,6 @@ def input_transform(mean, scale):
     return T
 
 
-def _log_gain(scale):
-    """``log det(S)^(2/d)`` of the diagonal ``S = diag(scale)``, overflow-free."""
-    return 2.0 * float(np.mean(np.log(scale)))
-
-
 def coefficients_to_data_units(coef, units):
     """Coefficients ``[a_0, a_1..a_I]`` on ``z`` and ``w`` in the data's units.
 
@@ -124,8 +119,8 @@ def to_data_units(model, units, antecedent):
     shift = np.append(units.x_mean, units.y_mean)
     scale = np.append(units.x_scale, units.y_scale)
     outer = np.outer(scale, scale)
-    joint = _log_gain(scale)
-    inputs = joint if antecedent == "paper" else _log_gain(units.x_scale)
+    joint = log_gain(scale)
+    inputs = joint if antecedent == "paper" else log_gain(units.x_scale)
     with np.errstate(over="ignore", under="ignore"):
         mapped = model._replace(
             centers=shift + model.centers * scale,
@@ -169,11 +164,11 @@ def to_standard_units(model, units):
     shift = np.append(units.x_mean, units.y_mean)
     scale = np.append(units.x_scale, units.y_scale)
     outer = np.outer(scale, scale)
-    inputs = np.exp(-_log_gain(units.x_scale))
+    inputs = np.exp(-log_gain(units.x_scale))
     return model._replace(
         centers=(model.centers - shift) / scale,
         covariances=model.covariances / outer,
-        norm_matrices=model.norm_matrices * (outer * np.exp(-_log_gain(scale))),
+        norm_matrices=model.norm_matrices * (outer * np.exp(-log_gain(scale))),
         input_norms=model.input_norms * (outer[:-1, :-1] * inputs),
         softening=None if model.softening is None else model.softening * inputs,
         band_coef=band_to_units(
@@ -219,7 +214,7 @@ def inputs_to_standard(model, x_mean, x_scale):
     model : Type2FuzzyModel
     """
     n_inputs = x_mean.size
-    gain = np.exp(-_log_gain(x_scale))
+    gain = np.exp(-log_gain(x_scale))
     inverse = np.zeros((n_inputs + 1, n_inputs + 1))  # b = T⁻¹ a
     inverse[0, 0] = 1.0
     inverse[0, 1:] = x_mean
