@@ -24,6 +24,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from t2fmp_sklearn.datasets import data_dir
+
 BENCHMARKS_DIR = Path(__file__).resolve().parent
 REPO_ROOT = BENCHMARKS_DIR.parent
 DEFAULT_OUTPUT_DIR = BENCHMARKS_DIR / "results"
@@ -267,26 +269,12 @@ def command_line():
 def shared_data_dir():
     """Folder of the real data sets, or None to use the embedded data.
 
-    Returns
-    -------
-    path : pathlib.Path or None
-        ``$T2FMP_DATA_DIR`` when set, else ``<repo root>/../shared/data`` when it
-        exists, else None.
-
-    Raises
-    ------
-    NotADirectoryError
-        If ``T2FMP_DATA_DIR`` is set to something that is not a folder: a typo
-        must not silently fall back to the embedded data.
+    :func:`t2fmp_sklearn.datasets.data_dir`: ``$T2FMP_DATA_DIR`` when set, else
+    ``../shared/data`` beside the repository when it exists, else None; a
+    ``T2FMP_DATA_DIR`` that names no folder raises ``NotADirectoryError`` (a typo
+    must not silently fall back to the embedded data).
     """
-    env = os.environ.get("T2FMP_DATA_DIR")
-    if env:
-        path = Path(env).expanduser()
-        if not path.is_dir():
-            raise NotADirectoryError(f"T2FMP_DATA_DIR={env!r} is not a directory.")
-        return path
-    default = REPO_ROOT.parent / "shared" / "data"
-    return default.resolve() if default.is_dir() else None
+    return data_dir()
 
 
 # ---------------------------------------------------------------------------

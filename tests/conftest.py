@@ -1,10 +1,11 @@
 """Test-session settings, and where the tests find the real data sets."""
 
-import os
 from pathlib import Path
 
 import pytest
 from threadpoolctl import threadpool_limits
+
+from t2fmp_sklearn.datasets import data_dir
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 
@@ -20,20 +21,13 @@ def _single_threaded_native_code():
 
 
 def shared_data_dir():
-    """The folder of the real data sets, as the README says, or None.
-
-    ``$T2FMP_DATA_DIR`` when set (an error if it names no folder: a typo must not
-    turn the real-data tests into skips), else ``../shared/data`` beside the
-    repository when it exists.
-    """
-    value = os.environ.get("T2FMP_DATA_DIR")
-    if value:
-        folder = Path(value).expanduser()
-        if not folder.is_dir():
-            raise pytest.UsageError(f"T2FMP_DATA_DIR={value!r} is not a directory.")
-        return folder
-    default = REPO_ROOT.parent / "shared" / "data"
-    return default if default.is_dir() else None
+    """The folder of the real data sets (:func:`t2fmp_sklearn.datasets.data_dir`),
+    or None; a ``T2FMP_DATA_DIR`` that names no folder is a usage error, so that a
+    typo does not turn the real-data tests into skips."""
+    try:
+        return data_dir()
+    except NotADirectoryError as exc:
+        raise pytest.UsageError(str(exc)) from exc
 
 
 @pytest.fixture(scope="session")

@@ -10,6 +10,12 @@ __getattr__, __dir__, __all__ = attach(
     __name__,
     {
         "._gmr": ["GMRRegressor"],
+        "._gmr_math": [
+            "ConditionalGaussians",
+            "condition_gaussians",
+            "gmr_derivatives",
+            "gmr_predict",
+        ],
         "._kmp": ["KMPRegressor"],
         "._kmp_superposition": ["kmp_superpose"],
         "._movement_primitives": ["DMPRegressor", "ProMPRegressor"],

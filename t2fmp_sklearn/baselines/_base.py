@@ -9,9 +9,9 @@ estimator states only its own mathematics.
 
 import numpy as np
 from sklearn.base import BaseEstimator, RegressorMixin
-from sklearn.utils.validation import check_array, check_is_fitted, validate_data
+from sklearn.utils.validation import check_is_fitted, validate_data
 
-from ..utils import _fit_context, check_groups, check_order
+from ..utils import _fit_context, check_groups, check_order, check_via_points
 
 
 class BaselineRegressor(RegressorMixin, BaseEstimator):
@@ -138,39 +138,18 @@ class BaselineRegressor(RegressorMixin, BaseEstimator):
         )
 
     def _check_via_arrays(self, via_inputs, via_outputs):
-        """Validated via-point inputs (n_via, n_features) and outputs (n_via, O).
-
-        NaN is allowed in ``via_outputs`` (a free output) but not in a whole
-        row; a 1-D ``via_outputs`` is accepted for a single output.
-        """
-        via_inputs = check_array(via_inputs, dtype=np.float64, input_name="via_inputs")
-        if via_inputs.shape[1] != self.n_features_in_:
-            raise ValueError(
-                f"via_inputs has {via_inputs.shape[1]} features, but "
-                f"{type(self).__name__} was fitted with {self.n_features_in_}."
-            )
-        n_via, n_outputs = via_inputs.shape[0], self.n_outputs_
-        via_outputs = check_array(
+        """Validated via-point inputs (n_via, n_features) and outputs (n_via, O):
+        :func:`~t2fmp_sklearn.utils.check_via_points`, every via-point asking at
+        least one output."""
+        if via_inputs is None or via_outputs is None:
+            raise ValueError("via_inputs and via_outputs must both be given.")
+        return check_via_points(
+            via_inputs,
             via_outputs,
-            dtype=np.float64,
-            ensure_2d=False,
-            ensure_all_finite="allow-nan",
-            input_name="via_outputs",
+            self.n_features_in_,
+            self.n_outputs_,
+            require_output=True,
         )
-        if via_outputs.ndim == 1 and n_outputs == 1:
-            via_outputs = via_outputs[:, np.newaxis]
-        if via_outputs.shape != (n_via, n_outputs):
-            raise ValueError(
-                f"via_outputs must have shape ({n_via}, {n_outputs}) (one row per "
-                f"via-input, one column per output), got {via_outputs.shape}."
-            )
-        unconstrained = np.flatnonzero(np.all(np.isnan(via_outputs), axis=1))
-        if unconstrained.size:
-            raise ValueError(
-                f"via-point(s) {unconstrained.tolist()} have no desired output "
-                "(all NaN)."
-            )
-        return via_inputs, via_outputs
 
     def _format(self, values):
         """Drop the output axis when ``y`` was 1-D in fit."""

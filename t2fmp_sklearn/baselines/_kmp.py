@@ -43,7 +43,7 @@ from sklearn.metrics.pairwise import rbf_kernel
 from sklearn.utils import check_random_state
 from sklearn.utils.validation import check_is_fitted
 
-from ..utils import Interval, StrOptions
+from ..utils import Interval, StrOptions, reference_inputs
 from ._base import BaselineRegressor
 from ._gmr import GMRRegressor
 from ._kmp_math import (
@@ -53,7 +53,6 @@ from ._kmp_math import (
     kmp_covariance,
     kmp_derivatives,
     kmp_system,
-    reference_inputs,
 )
 from ._kmp_solver import EditedSystem, upper_cholesky
 

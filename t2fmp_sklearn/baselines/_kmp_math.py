@@ -144,33 +144,6 @@ def kmp_covariance(kernel_rows, system, n_outputs, scale):
     return cov
 
 
-def reference_inputs(X, n_reference):
-    """Inputs of the reference database drawn from the training inputs.
-
-    Parameters
-    ----------
-    X : ndarray of shape (n_samples, n_features)
-        Training inputs.
-    n_reference : int or None
-        None: every distinct input row (for demonstrations on a common time
-        grid, the grid). An int with one input feature: that many evenly
-        spaced points from the smallest to the largest input. An int with
-        several features: that many distinct input rows at evenly spaced
-        ranks of their lexicographic order.
-
-    Returns
-    -------
-    inputs : ndarray of shape (n_reference, n_features)
-    """
-    distinct = np.unique(X, axis=0)
-    if n_reference is None:
-        return distinct
-    if X.shape[1] == 1:
-        return np.linspace(distinct[0, 0], distinct[-1, 0], n_reference)[:, None]
-    ranks = np.linspace(0, distinct.shape[0] - 1, n_reference)
-    return distinct[np.unique(np.round(ranks).astype(np.intp))]
-
-
 def _free_output_covariances(covariances, free, variance):
     """Decouple and inflate the outputs left free at via-points.
 

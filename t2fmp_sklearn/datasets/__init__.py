@@ -12,7 +12,7 @@ __getattr__, __dir__, __all__ = attach(
     __name__,
     {
         "._letters": ["LETTERS", "make_letter_demos"],
-        "._loaders": ["load_demonstrations", "load_point_cloud"],
+        "._loaders": ["data_dir", "load_demonstrations", "load_point_cloud"],
         "._point_clouds": ["POINT_CLOUD_SHAPES", "make_point_cloud"],
         "._poses": ["POSE_COLUMNS", "load_pose_table", "make_pose_demos"],
         "._retimed": ["make_retimed_demos"],

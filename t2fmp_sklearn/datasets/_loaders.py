@@ -7,8 +7,9 @@ a demonstration contiguous and in time order. Point clouds come back as one row 
 point.
 
 Real data sets are read where they lie: a relative file name that does not exist
-from the working directory is looked up in the folder named by the environment
-variable ``T2FMP_DATA_DIR``.
+from the working directory is looked up in the data folder (:func:`data_dir`: the
+folder named by the environment variable ``T2FMP_DATA_DIR``, else
+``../shared/data`` beside the repository).
 """
 
 import os
@@ -30,18 +31,48 @@ _DEFAULT_DT = 0.01
 DATA_DIR_VARIABLE = "T2FMP_DATA_DIR"
 
 
-def _data_dir():
-    """``$T2FMP_DATA_DIR`` as a folder, None if unset; an error if not a folder."""
+def _repositories():
+    """Where the repository may be: the working directory, the source tree."""
+    return [Path.cwd(), Path(__file__).resolve().parents[2]]
+
+
+def data_dir():
+    """The folder of the real data sets, or None when none is found.
+
+    The one lookup of the data folder, for the loaders, the tests and the
+    benchmarks: ``$T2FMP_DATA_DIR`` when set, else ``../shared/data`` beside the
+    repository (beside the working directory, or beside the source tree of an
+    editable install) when it exists.
+
+    Returns
+    -------
+    folder : pathlib.Path or None
+
+    Raises
+    ------
+    NotADirectoryError
+        If ``T2FMP_DATA_DIR`` is set to something that is not a folder: a typo must
+        not turn into a silent fallback.
+
+    Examples
+    --------
+    >>> from t2fmp_sklearn.datasets import data_dir
+    >>> folder = data_dir()  # None, or the folder holding 2Dletters/
+    """
     value = os.environ.get(DATA_DIR_VARIABLE)
-    if not value:
-        return None
-    folder = Path(value).expanduser()
-    if not folder.is_dir():
-        raise FileNotFoundError(
-            f"{DATA_DIR_VARIABLE}={value!r} is not a directory (it names the folder "
-            "of the data sets, e.g. the one holding 2Dletters/)."
-        )
-    return folder
+    if value:
+        folder = Path(value).expanduser()
+        if not folder.is_dir():
+            raise NotADirectoryError(
+                f"{DATA_DIR_VARIABLE}={value!r} is not a directory (it names the "
+                "folder of the data sets, e.g. the one holding 2Dletters/)."
+            )
+        return folder
+    for repository in _repositories():
+        candidate = repository.parent / "shared" / "data"
+        if candidate.is_dir():
+            return candidate.resolve()
+    return None
 
 
 def _resolve(path, what, letter_folder=None):
@@ -65,7 +96,7 @@ def _resolve(path, what, letter_folder=None):
     if given.is_file():
         return given
     tried = [str(given)]
-    folder = None if given.is_absolute() else _data_dir()
+    folder = None if given.is_absolute() else data_dir()
     if folder is not None:
         candidates = [folder / given]
         name = str(path)
@@ -77,7 +108,7 @@ def _resolve(path, what, letter_folder=None):
             tried.append(str(candidate))
     hint = "" if folder is not None or given.is_absolute() else (
         f" (a relative name is also looked up in ${DATA_DIR_VARIABLE}, which is "
-        "not set)"
+        "not set, and in ../shared/data beside the repository, which is absent)"
     )
     raise FileNotFoundError(f"No such {what} file: {' or '.join(tried)}{hint}.")
 

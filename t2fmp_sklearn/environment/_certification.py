@@ -40,6 +40,7 @@ import numpy as np
 from sklearn.utils import gen_batches
 
 from .._fuzzy_math import TINY
+from ._classifier import loss_from_distances
 
 #: Halvings of an evaluation segment before it is declared not certified: a piece
 #: of 1/4096 of the segment.
@@ -157,29 +158,6 @@ def core_surface(form, n_directions=64):
     radii = np.sqrt(form.threshold / np.maximum(eigenvalues, TINY))
     offsets = np.einsum("cij,cj,nj->cni", eigenvectors, radii, directions)
     return (form.centers[:, None, :] + offsets).reshape(-1, n_dims)
-
-
-def loss_from_distances(distances, fuzzifier):
-    """``J = (Σ_i D_i^(-q))^(-(m-1))`` of Eq. (28), over the last axis.
-
-    Written as ``D_min (Σ_i (D_min / D_i)^q)^(1-m)``: the ratios lie in (0, 1], so
-    nothing overflows, and a zero distance gives ``J = 0``.
-
-    Parameters
-    ----------
-    distances : ndarray of shape (n_samples, n_clusters)
-        Squared norm-induced distances, non-negative.
-    fuzzifier : float
-        ``m > 1``.
-
-    Returns
-    -------
-    loss : ndarray of shape (n_samples,)
-    """
-    smallest = distances.min(axis=1, keepdims=True)
-    ratio = np.maximum(smallest, TINY) / np.maximum(distances, TINY)
-    total = np.sum(ratio ** (1.0 / (fuzzifier - 1.0)), axis=1)
-    return smallest[:, 0] * total ** (1.0 - fuzzifier)
 
 
 def segment_distance_minima(start, end, form):

@@ -60,32 +60,41 @@ def _batches(n_samples, n_clusters, n_features):
     return gen_batches(n_samples, max(1, _CHUNK_BYTES // row_bytes))
 
 
-def _loss_from_distances(distances, fuzzifier):
+def loss_from_distances(distances, fuzzifier, axis=-1, overwrite=False):
     """Distance loss ``J = Σ_i μ_i^m D_i`` of Eq. (28) from squared distances.
 
-    Uses the closed form ``J = D_min (Σ_i (D_min / D_i)^(1/(m-1)))^(-(m-1))``,
-    equal to the sum with the memberships of Eq. (5); the ratios lie in (0, 1], so
-    nothing overflows, and a zero distance gives ``J = 0`` exactly.
+    With the memberships of Eq. (5) the sum has the closed form ``J = (Σ_i
+    D_i^(-q))^(-(m-1))``, ``q = 1/(m-1)``, computed as ``D_min (Σ_i (D_min /
+    D_i)^q)^(1-m)``: the ratios lie in (0, 1], so nothing overflows, and a zero
+    distance gives ``J = 0`` exactly. The one implementation of the loss, for the
+    classifier and for the certification of FMPEC's paths.
 
     Parameters
     ----------
-    distances : ndarray of shape (n_clusters, n_samples)
-        Squared norm-induced distances ``D_i``, cluster-major; overwritten.
+    distances : ndarray
+        Squared norm-induced distances ``D_i``, non-negative, the clusters along
+        ``axis``.
     fuzzifier : float
         ``m > 1``.
+    axis : int, default=-1
+        The axis of the clusters.
+    overwrite : bool, default=False
+        Work in place in ``distances``.
 
     Returns
     -------
-    loss : ndarray of shape (n_samples,)
-        Non-negative losses, at most the smallest distance.
+    loss : ndarray
+        The shape of ``distances`` without ``axis``: non-negative losses, at most
+        the smallest distance.
     """
-    smallest = distances.min(axis=0)
-    np.maximum(distances, TINY, out=distances)
-    ratio = np.divide(np.maximum(smallest, TINY), distances, out=distances)
+    smallest = distances.min(axis=axis, keepdims=True)
+    ratio = np.maximum(distances, TINY, out=distances if overwrite else None)
+    np.divide(np.maximum(smallest, TINY), ratio, out=ratio)
     exponent = 1.0 / (fuzzifier - 1.0)
     if exponent != 1.0:
         ratio = fast_power(ratio, exponent)
-    return smallest * fast_power(ratio.sum(axis=0), 1.0 - fuzzifier)
+    total = fast_power(ratio.sum(axis=axis), 1.0 - fuzzifier)
+    return np.squeeze(smallest, axis=axis) * total
 
 
 def distance_losses(X, centers, norm_matrices, fuzzifier=2.0):
@@ -124,7 +133,9 @@ def distance_losses(X, centers, norm_matrices, fuzzifier=2.0):
     with single_blas_thread():
         for rows in _batches(X.shape[0], n_clusters, n_features):
             distances = cluster_distances(X[rows], centers, norm_matrices)
-            loss[rows] = _loss_from_distances(distances, fuzzifier)
+            loss[rows] = loss_from_distances(
+                distances, fuzzifier, axis=0, overwrite=True
+            )
     return loss
 
 

@@ -112,7 +112,7 @@ def refined_inputs(inputs, factor):
     return np.vstack([inner.reshape(-1, inputs.shape[1]), inputs[-1:]])
 
 
-def reference_inputs(inputs):
+def objective_inputs(inputs):
     """The reference inputs of the objective: ``inputs`` refined to at least
     :data:`_MIN_REFERENCE` points."""
     factor = int(np.ceil(_MIN_REFERENCE / max(1, inputs.shape[0] - 1)))
@@ -301,7 +301,7 @@ class MinimalRegulation:
     def __init__(
         self, regressor, inputs, *, obstacle=None, constraints=(), input_range=None
     ):
-        reference = reference_inputs(inputs)
+        reference = objective_inputs(inputs)
         self.basis = ChangeBasis(
             regressor, [np.arange(m.n_rules) for m in regressor.rules_], reference
         )

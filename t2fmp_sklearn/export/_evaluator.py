@@ -6,7 +6,7 @@ evaluator with ``predict(X)`` and ``predict_derivatives(X, order)``, equal to th
 estimator's methods. It reuses the package's own NumPy-only reproduction: the
 :class:`~t2fmp_sklearn.fuzzy.RuleSet` and its packed
 :class:`~t2fmp_sklearn.fuzzy.ModelStack` (Eqs. (15)-(19)), the superposition of
-Eqs. (23)-(25) and the GMR of :mod:`~t2fmp_sklearn.export._gmr`; importing this
+Eqs. (23)-(25) and the GMR of :mod:`~t2fmp_sklearn.baselines._gmr_math`; importing this
 module loads neither scikit-learn, SciPy, cvxpy nor pandas.
 """
 
@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 
+from ..baselines import ConditionalGaussians, gmr_derivatives
 from ..primitives import Superposition
 from ..utils import check_order
 from ._format import (
@@ -23,7 +24,6 @@ from ._format import (
     read_model_file,
     rules_from_arrays,
 )
-from ._gmr import gmr_evaluate
 
 
 class Evaluator:
@@ -175,10 +175,10 @@ class GMREvaluator(Evaluator):
 
     def __init__(self, header, conditional):
         super().__init__(header)
-        self._conditional = conditional
+        self._conditional = ConditionalGaussians(**conditional)
 
     def _evaluate(self, X, order):
-        return gmr_evaluate(X, self._conditional, order)
+        return gmr_derivatives(X, self._conditional, order)
 
 
 def _input_units(header, arrays):

@@ -19,7 +19,9 @@ import warnings
 
 import numpy as np
 from sklearn.exceptions import ConvergenceWarning
-from sklearn.utils.validation import check_array, check_consistent_length
+from sklearn.utils.validation import check_array
+
+from ..utils import check_groups
 
 # Distances below this fraction of the data extent count as "coinciding" points in
 # the Weiszfeld iterations; far below any meaningful trajectory resolution.
@@ -68,32 +70,17 @@ def _check_groups(groups, n_samples):
     counts : ndarray of shape (n_groups,)
         Number of rows of each demonstration.
     """
+    groups = check_groups(groups, n_samples, contiguous=True)
     if groups is None:
         return (
             np.zeros(n_samples, dtype=np.intp),
             np.zeros(1, dtype=np.intp),
             np.array([n_samples]),
         )
-    groups = np.asarray(groups)
-    if groups.ndim != 1:
-        raise ValueError(
-            f"groups must be 1-D (one label per row), got shape {groups.shape}."
-        )
-    check_consistent_length(np.empty(n_samples), groups)
     _, starts, inverse, counts = np.unique(
         groups, return_index=True, return_inverse=True, return_counts=True
     )
-    inverse = inverse.reshape(-1)
-    # A label that reappears after another one means its rows are split: time
-    # order inside a demonstration would then be undefined.
-    n_runs = 1 + np.count_nonzero(inverse[1:] != inverse[:-1])
-    if n_runs != counts.size:
-        raise ValueError(
-            "The rows of each demonstration must be contiguous (sorted by "
-            f"demonstration, in time order): found {counts.size} groups split "
-            f"into {n_runs} runs of rows."
-        )
-    return inverse, starts, counts
+    return inverse.reshape(-1), starts, counts
 
 
 def _group_means(values, inverse, counts):

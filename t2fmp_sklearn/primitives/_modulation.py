@@ -41,12 +41,13 @@ from ..utils import (
     Interval,
     StrOptions,
     _fit_context,
+    check_via_points,
     constraint_output,
 )
 from ._reference import modulation_reference
 from ._rule_base import AUTO_THRESHOLD_FRACTION, VIA_COEF, centre_spacing
 from ._via_coefficients import DEFAULT_SMOOTHING, modulate_models
-from ._via_points import check_via_points, distinct_via_points
+from ._via_points import distinct_via_points
 
 
 @cache

@@ -28,8 +28,9 @@ import numpy as np
 from .._fuzzy_math import standardization
 from ..fuzzy import RuleSet
 from ..fuzzy._consequents import curvature_design
+from ..utils import reference_inputs
 from ._rule_base import centre_spacing
-from ._via_points import reference_inputs, same_input_tolerance
+from ._via_points import same_input_tolerance
 
 # Points of the reference grid over the training range of a single input: at
 # least _N_GRID, and _GRID_PER_RULE per rule of the largest model.
@@ -113,12 +114,9 @@ def modulation_reference(rules, X, n_grid=None):
     mean, scale = standardization(X)
     n_inputs = X.shape[1]
     uniform = bool(n_inputs == 1 and np.ptp(X) > 0.0)
-    if uniform:
-        if n_grid is None:
-            n_grid = max(_N_GRID, _GRID_PER_RULE * stack.shape[1])
-        inputs = np.linspace(X.min(), X.max(), n_grid)[:, None]
-    else:
-        inputs = reference_inputs(X)
+    if n_grid is None:
+        n_grid = max(_N_GRID, _GRID_PER_RULE * stack.shape[1]) if uniform else _N_GRID
+    inputs = reference_inputs(X, n_grid)
     derivatives = rules.predict_derivatives(inputs, order=1 if uniform else 2)
     widths = np.array(
         [centre_spacing((m.centers[:, :n_inputs] - mean) / scale) for m in models]

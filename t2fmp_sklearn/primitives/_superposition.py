@@ -35,9 +35,14 @@ from sklearn.utils.validation import check_is_fitted, has_fit_parameter, validat
 
 from ..fuzzy import RuleBasedRegressor, RuleSet
 from ..orientation import common_transformer, model_outputs, pose_primitive_parts
-from ..utils import Interval, StrOptions, _BaseComposition, _fit_context
+from ..utils import (
+    Interval,
+    StrOptions,
+    _BaseComposition,
+    _fit_context,
+    check_via_points,
+)
 from ._superposed import CandidateEstimators, Superposition
-from ._via_points import check_via_points
 
 # A keypoint counts as reached by a candidate within this fraction of the extent.
 _REACH_RTOL = 1e-6

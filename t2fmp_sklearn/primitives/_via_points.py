@@ -1,4 +1,7 @@
-"""Validation of via-points and keypoints, and the inputs they are compared on.
+"""Via-points and keypoints: the inputs they are compared on, coinciding ones.
+
+Their shapes are checked by :func:`~t2fmp_sklearn.utils.check_via_points`, the one
+check of every estimator that takes via-points.
 
 A via-point ``(ŝ, ξ̂)`` has an input ``ŝ ∈ R^I`` and outputs ``ξ̂ ∈ R^O`` (NaN: that
 output is free). Two via-points whose inputs are closer than
@@ -33,75 +36,6 @@ def same_input_tolerance(inputs):
     if scale == 0.0:
         scale = float(np.max(np.abs(inputs))) if inputs.size else 1.0
     return _SAME_INPUT_RTOL * (scale if scale > 0.0 else 1.0)
-
-
-def _as_float(values, name):
-    try:
-        return np.asarray(values, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be numeric: {exc}") from exc
-
-
-def check_via_points(
-    via_inputs, via_outputs, n_inputs, n_outputs, names=("via_inputs", "via_outputs")
-):
-    """Validate via-points against the dimensions of the training data.
-
-    Parameters
-    ----------
-    via_inputs : array-like of shape (n_via, n_inputs) or None
-        Finite. A 1-D array is read as one input per via-point when there is one
-        input.
-    via_outputs : array-like of shape (n_via, n_outputs) or None
-        Finite or NaN (NaN leaves that output free at that via-point). A 1-D array
-        is read as one value per via-point when there is one output.
-    n_inputs, n_outputs : int
-        Dimensions of the training data.
-    names : tuple of str, default=("via_inputs", "via_outputs")
-        How the two arrays are named in error messages (the keypoints of a
-        superposition use the same checks).
-
-    Returns
-    -------
-    via_inputs : ndarray of shape (n_via, n_inputs)
-    via_outputs : ndarray of shape (n_via, n_outputs)
-
-    Raises
-    ------
-    ValueError
-        If only one of the two is given, a shape disagrees, an input is not finite
-        or an output is infinite.
-    """
-    inputs_name, outputs_name = names
-    if via_inputs is None and via_outputs is None:
-        return np.empty((0, n_inputs)), np.empty((0, n_outputs))
-    if via_inputs is None or via_outputs is None:
-        raise ValueError(f"{inputs_name} and {outputs_name} must be given together.")
-    inputs = _as_float(via_inputs, inputs_name)
-    outputs = _as_float(via_outputs, outputs_name)
-    if inputs.ndim == 1 and n_inputs == 1:
-        inputs = inputs[:, None]
-    if outputs.ndim == 1 and n_outputs == 1:
-        outputs = outputs[:, None]
-    if inputs.ndim != 2 or inputs.shape[1] != n_inputs:
-        raise ValueError(
-            f"{inputs_name} must have shape (n_points, {n_inputs}) like the training "
-            f"inputs, got {inputs.shape}."
-        )
-    if outputs.ndim != 2 or outputs.shape != (inputs.shape[0], n_outputs):
-        raise ValueError(
-            f"{outputs_name} must have shape ({inputs.shape[0]}, {n_outputs}) (one "
-            f"row per point of {inputs_name}, one column per output), got "
-            f"{outputs.shape}."
-        )
-    if not np.all(np.isfinite(inputs)):
-        raise ValueError(f"{inputs_name} must be finite (no NaN or infinity).")
-    if np.any(np.isinf(outputs)):
-        raise ValueError(
-            f"{outputs_name} must be finite or NaN (NaN leaves an output free); got "
-            "an infinity."
-        )
-    return inputs, outputs
 
 
 def distinct_via_points(via_inputs, values, what, tolerance=0.0):
@@ -170,23 +104,3 @@ def distinct_via_points(via_inputs, values, what, tolerance=0.0):
 def _full(point):
     """A point's coordinates to full precision, ``[0.1, 2.0000000000000004]``."""
     return "[" + ", ".join(repr(float(v)) for v in point) + "]"
-
-
-def reference_inputs(X, n_reference=100):
-    """Up to ``n_reference`` distinct training inputs at evenly spaced ranks.
-
-    Parameters
-    ----------
-    X : ndarray of shape (n_samples, n_inputs)
-    n_reference : int, default=100
-
-    Returns
-    -------
-    reference : ndarray of shape (min(n_distinct, n_reference), n_inputs)
-        Sorted lexicographically (in time order for a time input).
-    """
-    distinct = np.unique(X, axis=0)
-    if len(distinct) <= n_reference:
-        return distinct
-    ranks = np.round(np.linspace(0, len(distinct) - 1, n_reference)).astype(int)
-    return distinct[ranks]

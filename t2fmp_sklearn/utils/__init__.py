@@ -26,7 +26,9 @@ __getattr__, __dir__, __all__ = attach(
             "check_groups",
             "check_order",
             "check_positive_weights",
+            "check_via_points",
             "constraint_output",
+            "reference_inputs",
         ],
     },
 )

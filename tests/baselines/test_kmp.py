@@ -11,10 +11,11 @@ from sklearn.exceptions import NotFittedError
 from sklearn.model_selection import GridSearchCV, GroupKFold
 
 from t2fmp_sklearn.baselines import GMRRegressor, KMPRegressor, kmp_superpose
-from t2fmp_sklearn.baselines._kmp_math import data_scales, reference_inputs
+from t2fmp_sklearn.baselines._kmp_math import data_scales
 from t2fmp_sklearn.baselines._kmp_solver import EditedSystem
 from t2fmp_sklearn.datasets import make_letter_demos
 from t2fmp_sklearn.metrics import get_scorer
+from t2fmp_sklearn.utils import reference_inputs
 
 
 @pytest.fixture(scope="module")
@@ -263,7 +264,7 @@ def test_bad_input_raises_clear_errors(letter, kmp):
         KMPRegressor(n_components=2).fit(bad, y)
     with pytest.raises(ValueError, match="features"):
         kmp.predict(np.hstack([X, X]))
-    with pytest.raises(ValueError, match="via_inputs has 2 features"):
+    with pytest.raises(ValueError, match=r"via_inputs must have shape \(n_points, 1\)"):
         kmp.modulate([[0.5, 1.0]], [[0.0, 0.0]])
     with pytest.raises(ValueError, match=r"via_outputs must have shape \(1, 2\)"):
         kmp.modulate([[0.5]], [[0.0, 0.0, 0.0]])

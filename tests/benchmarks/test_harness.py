@@ -107,17 +107,12 @@ def test_command_line_keeps_python_m_form(harness, monkeypatch):
     assert harness.command_line() == "python -m benchmarks.table_2 --quick 'a b'"
 
 
-def test_shared_data_dir(harness, monkeypatch, tmp_path):
+def test_shared_data_dir_is_the_package_lookup(harness, monkeypatch, tmp_path):
     monkeypatch.setenv("T2FMP_DATA_DIR", str(tmp_path))
     assert harness.shared_data_dir() == tmp_path
     monkeypatch.setenv("T2FMP_DATA_DIR", str(tmp_path / "missing"))
     with pytest.raises(NotADirectoryError, match="T2FMP_DATA_DIR"):
         harness.shared_data_dir()
-    monkeypatch.delenv("T2FMP_DATA_DIR")
-    monkeypatch.setattr(harness, "REPO_ROOT", tmp_path / "repo")
-    assert harness.shared_data_dir() is None
-    (tmp_path / "shared" / "data").mkdir(parents=True)
-    assert harness.shared_data_dir() == (tmp_path / "shared" / "data").resolve()
 
 
 # --------------------------------------------------------------------------

@@ -1,11 +1,15 @@
 """Tests of the demonstration and point-cloud file loaders."""
 
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
 from scipy.io import loadmat, savemat
 
+from t2fmp_sklearn.datasets import _loaders as loaders
 from t2fmp_sklearn.datasets import (
+    data_dir,
     load_demonstrations,
     load_point_cloud,
     make_letter_demos,
@@ -206,11 +210,32 @@ def test_names_found_nowhere_say_where_they_were_looked_for(data_folder, monkeyp
     with pytest.raises(FileNotFoundError, match="2Dletters.W.mat"):
         load_demonstrations("W")
     monkeypatch.setenv("T2FMP_DATA_DIR", str(data_folder / "missing"))
-    with pytest.raises(FileNotFoundError, match="T2FMP_DATA_DIR=.* is not a directory"):
+    with pytest.raises(NotADirectoryError, match="is not a directory"):
         load_demonstrations("Q")
     monkeypatch.delenv("T2FMP_DATA_DIR")
+    monkeypatch.setattr(loaders, "_repositories", lambda: [data_folder.parent / "work"])
     with pytest.raises(FileNotFoundError, match="T2FMP_DATA_DIR, which is not set"):
         load_point_cloud("clouds/square.txt")
+    assert data_dir() is None
+
+
+def test_without_the_variable_the_data_beside_the_repository_are_found(
+    data_folder, monkeypatch
+):
+    """``../shared/data`` beside the repository, as the README says."""
+    monkeypatch.delenv("T2FMP_DATA_DIR")
+    repository = data_folder.parent / "repo"
+    shared = data_folder.parent / "shared"
+    shared.mkdir()
+    data_folder.rename(shared / "data")
+    monkeypatch.setattr(loaders, "_repositories", lambda: [repository])
+    assert data_dir() == (shared / "data").resolve()
+    assert load_demonstrations("Q")[0].shape[1] == 1
+
+
+def test_the_working_directory_is_a_repository_candidate(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert loaders._repositories()[0] == Path.cwd()
 
 
 def test_real_letters_by_name_in_the_data_folder(data_file, monkeypatch):

@@ -21,10 +21,10 @@ from t2fmp_sklearn.environment._certification import (
     check_path,
     classifier_form,
     core_surface,
-    loss_from_distances,
     segment_distance_minima,
     segment_lower_bounds,
 )
+from t2fmp_sklearn.environment._classifier import loss_from_distances
 
 REGULATIONS = ["minimal", "paper"]
 

@@ -188,3 +188,10 @@ def test_evaluator_checks_its_inputs(fitted):
         evaluator.predict_derivatives([[0.5]], order=3)
     with pytest.raises(ValueError, match="not finite"):
         evaluator.predict([[1e200]])
+
+
+def test_exported_gmr_fields_are_the_conditional_of_the_estimator():
+    from t2fmp_sklearn.baselines import ConditionalGaussians
+    from t2fmp_sklearn.export._format import GMR_FIELDS
+
+    assert tuple(GMR_FIELDS) == ConditionalGaussians._fields

@@ -168,9 +168,9 @@ def test_trajectory_error_is_zero_only_on_the_demonstration(rng):
         ([[0.0, 0.0]], [[0.0, np.inf]], None, "infinity"),
         ([[0.0, 0.0], [1.0, 1.0]], [[0.0], [1.0]], None, "number of outputs"),
         ([0.0, 1.0], [[0.0, 0.0], [1.0, 1.0]], None, "number of outputs"),
-        ([[0.0], [1.0], [2.0]], [[0.0], [1.0], [2.0]], [0, 1], "inconsistent"),
+        ([[0.0], [1.0], [2.0]], [[0.0], [1.0], [2.0]], [0, 1], "must have shape"),
         ([[0.0], [1.0], [2.0]], [[0.0], [1.0], [2.0]], [0, 1, 0], "contiguous"),
-        ([[0.0], [1.0]], [[0.0], [1.0]], [[0, 0]], "1-D"),
+        ([[0.0], [1.0]], [[0.0], [1.0]], [[0, 0]], "groups must have shape"),
         (np.zeros((2, 2, 2)), np.zeros((2, 2, 2)), None, "dim 3"),
     ],
 )

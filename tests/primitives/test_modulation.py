@@ -32,10 +32,8 @@ from t2fmp_sklearn.primitives import (
     modulation_reference,
     replacements,
 )
-from t2fmp_sklearn.primitives._via_points import (
-    check_via_points,
-    distinct_via_points,
-)
+from t2fmp_sklearn.primitives._via_points import distinct_via_points
+from t2fmp_sklearn.utils import check_via_points
 
 N_CLUSTERS = 8
 CRISP = [name for name in VIA_COEF if name != "smooth"]
