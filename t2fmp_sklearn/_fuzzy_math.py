@@ -442,10 +442,9 @@ def fuzzy_covariances(X, centers, weights):
 
     Parameters
     ----------
-    X : ndarray of shape (n_samples, n_features)
-        Points.
-    centers : ndarray of shape (n_clusters, n_features)
-        Cluster centres.
+    X, centers : ndarray
+        Points (n_samples, n_features) and cluster centres (n_clusters,
+        n_features).
     weights : ndarray of shape (n_samples, n_clusters)
         Non-negative weights of each sample in each cluster.
 

@@ -63,7 +63,7 @@ from ..utils import (
     StrOptions,
     _check_sample_weight,
     _fit_context,
-    check_positive_weights,
+    check_clustering_samples,
     single_blas_thread,
 )
 
@@ -594,15 +594,7 @@ class GKClustering(
             The fitted estimator.
         """
         X = validate_data(self, X, dtype=np.float64)
-        if X.shape[0] < self.n_clusters:
-            raise ValueError(
-                f"n_samples={X.shape[0]} should be >= n_clusters={self.n_clusters}."
-            )
-        if sample_weight is not None:
-            sample_weight = _check_sample_weight(
-                sample_weight, X, ensure_non_negative=True
-            )
-            check_positive_weights(sample_weight, self.n_clusters)
+        sample_weight = check_clustering_samples(X, sample_weight, self.n_clusters)
         self.check_init(X.shape[1])
         result = self.partition(X, sample_weight, self.random_state)
         self.cluster_centers_ = result.centers
@@ -714,7 +706,7 @@ class GKClustering(
         Parameters
         ----------
         X : array-like of shape (n_samples, n_features)
-            Points.
+            Points, in the units of the training data.
 
         Returns
         -------
@@ -730,12 +722,8 @@ class GKClustering(
 
         Parameters
         ----------
-        X : array-like of shape (n_samples, n_features)
-            Training data.
-        y : Ignored
-            Not used, present for API consistency.
-        sample_weight : array-like of shape (n_samples,), default=None
-            Non-negative sample weights.
+        X, y, sample_weight
+            As for :meth:`fit`.
 
         Returns
         -------
@@ -750,7 +738,7 @@ class GKClustering(
         Parameters
         ----------
         X : array-like of shape (n_samples, n_features)
-            Points.
+            Points, as for :meth:`transform`.
 
         Returns
         -------
@@ -767,11 +755,11 @@ class GKClustering(
         Parameters
         ----------
         X : array-like of shape (n_samples, n_features)
-            Points.
-        y : Ignored
-            Not used, present for API consistency.
+            Points at which the objective is taken.
+        y : None
+            Ignored (the scikit-learn signature).
         sample_weight : array-like of shape (n_samples,), default=None
-            Non-negative sample weights.
+            The weights ``w_k`` of the points, non-negative.
 
         Returns
         -------

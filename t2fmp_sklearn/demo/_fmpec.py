@@ -201,9 +201,18 @@ def fmpec_2d_section(context):
         fig.tight_layout()
         return fig
 
-    context.figure("fmpec_2d", draw)
     notes = _notes(context, table, messages, "a thick C with 10 % outliers")
-    return "FMPEC: collision avoidance in 2-D (non-convex, noisy)", table, notes
+    return _section(context, ("fmpec_2d", draw), table, notes, _TITLE_2D)
+
+
+_TITLE_2D = "FMPEC: collision avoidance in 2-D (non-convex, noisy)"
+_TITLE_3D = "FMPEC: collision avoidance in 3-D (surface cloud)"
+
+
+def _section(context, figure, table, notes, title):
+    """Draw the section's figure; its ``(title, table, notes)``."""
+    context.figure(*figure)
+    return title, table, notes
 
 
 def fmpec_3d_section(context):
@@ -236,9 +245,8 @@ def fmpec_3d_section(context):
         fig.tight_layout()
         return fig
 
-    context.figure("fmpec_3d", draw)
     notes = _notes(context, table, messages, "a rabbit-like surface (3-D)")
-    return "FMPEC: collision avoidance in 3-D (surface cloud)", table, notes
+    return _section(context, ("fmpec_3d", draw), table, notes, _TITLE_3D)
 
 
 #: The FMPEC sections of ``t2fmp demo``, in order.

@@ -60,6 +60,22 @@ def _median_time(func, repeat=25):
     return float(np.median(times))
 
 
+def _velocity_axis(ax):
+    """Labels and legend of a figure's velocity profile."""
+    ax.set(xlabel="t [s]", ylabel="speed ‖dξ/dt‖", title="Velocity profile")
+    ax.legend(fontsize=8)
+
+
+def _met(inputs, targets, reached, label=""):
+    """The columns of a table of points to pass through: where, what, how close."""
+    return {
+        "t [s]": inputs[:, 0],
+        f"x{label}": targets[:, 0],
+        f"y{label}": targets[:, 1],
+        "error": np.linalg.norm(reached - targets, axis=1),
+    }
+
+
 def _smoothness_notes(learned, modulated, times):
     """RMS acceleration and jerk, and the refinement ratios, as text."""
     start, stop = float(times.min()), float(times.max())
@@ -87,12 +103,9 @@ def modulation_section(context):
     reached = modulator.predict(via_inputs)
     table = pd.DataFrame(
         {
-            "t [s]": via_inputs[:, 0],
-            "x target": via_outputs[:, 0],
-            "y target": via_outputs[:, 1],
+            **_met(via_inputs, via_outputs, reached, " target"),
             "x reached": reached[:, 0],
             "y reached": reached[:, 1],
-            "error": np.linalg.norm(reached - via_outputs, axis=1),
             "speed": speed(modulator, via_inputs),
             "learned speed": speed(learned_modulator, via_inputs),
         },
@@ -130,8 +143,7 @@ def modulation_section(context):
         axes[3].plot(profile[:, 0], speeds[1], "r-", label="modulated")
         for t in via_inputs[:, 0]:
             axes[3].axvline(t, color="b", lw=0.5)
-        axes[3].set(xlabel="t [s]", ylabel="speed ‖dξ/dt‖", title="Velocity profile")
-        axes[3].legend(fontsize=8)
+        _velocity_axis(axes[3])
         fig.tight_layout()
         return fig
 
@@ -162,10 +174,7 @@ def superposition_section(context):
     priority = superposition.candidate_memberships(keypoint_inputs)
     table = pd.DataFrame(
         {
-            "t [s]": keypoint_inputs[:, 0],
-            "x": keypoint_outputs[:, 0],
-            "y": keypoint_outputs[:, 1],
-            "error": np.linalg.norm(reached - keypoint_outputs, axis=1),
+            **_met(keypoint_inputs, keypoint_outputs, reached),
             "priority of its candidate": np.diag(priority),
         },
         index=pd.Index([name for name, _ in candidates], name="keypoint of"),
@@ -202,8 +211,7 @@ def superposition_section(context):
         for u, candidate_speed in enumerate(speeds):
             axes[3].plot(profile[:, 0], candidate_speed, ":", color=f"C{u}")
         axes[3].plot(profile[:, 0], superposed_speed, "k-", label="superposed")
-        axes[3].set(xlabel="t [s]", ylabel="speed ‖dξ/dt‖", title="Velocity profile")
-        axes[3].legend(fontsize=8)
+        _velocity_axis(axes[3])
         fig.tight_layout()
         return fig
 

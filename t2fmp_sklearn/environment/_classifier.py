@@ -395,7 +395,7 @@ class EnvironmentClassifier(
         Parameters
         ----------
         X : array-like of shape (n_samples, n_features)
-            Positions.
+            Positions ``p̂``, in the units of the cloud.
 
         Returns
         -------
@@ -413,7 +413,7 @@ class EnvironmentClassifier(
         Parameters
         ----------
         X : array-like of shape (n_samples, n_features)
-            Positions.
+            Positions at which the classifier is evaluated.
 
         Returns
         -------
@@ -429,7 +429,7 @@ class EnvironmentClassifier(
         Parameters
         ----------
         X : array-like of shape (n_samples, n_features)
-            Positions.
+            Positions, as for :meth:`score_samples`.
 
         Returns
         -------
@@ -444,7 +444,7 @@ class EnvironmentClassifier(
         Parameters
         ----------
         X : array-like of shape (n_samples, n_features)
-            Positions.
+            Positions to label.
 
         Returns
         -------
@@ -460,7 +460,7 @@ class EnvironmentClassifier(
         Parameters
         ----------
         X : array-like of shape (n_samples, n_features)
-            Positions.
+            Positions (memberships in the clusters of the fitted cloud).
 
         Returns
         -------

@@ -61,7 +61,9 @@ def conditioned_share(memberships, conditioning):
     Parameters
     ----------
     memberships : ndarray of shape (n_rules, n_samples)
+        ``φ(s)``, the type-1 memberships of Eq. (15).
     conditioning : ndarray of shape (n_rules, n_rules)
+        ``M`` of :func:`via_conditioning`.
 
     Returns
     -------

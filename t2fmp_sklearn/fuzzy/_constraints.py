@@ -280,10 +280,8 @@ class SlopeBounds:
         Index of the output dimension constrained.
     feature : int, default=0
         Index of the input whose coefficient is bounded.
-    rules : int, array-like of int or None, default=None
-        Rules constrained; ``None`` means all.
-    bound : {"lower", "upper", "both"}, default="both"
-        Coefficients constrained (see :class:`LinearConstraint`).
+    rules, bound
+        As for :class:`OutputBounds`.
 
     Examples
     --------

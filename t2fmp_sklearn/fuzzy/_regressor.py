@@ -23,9 +23,9 @@ from ..utils import (
     StrOptions,
     _check_sample_weight,
     _fit_context,
+    check_clustering_samples,
     check_groups,
     check_order,  # noqa: F401  (imported from here by the baselines)
-    check_positive_weights,
     constraint_output,
     single_blas_thread,
 )
@@ -132,6 +132,39 @@ _FIT_METADATA = (
 )
 
 
+def _standard_outputs(estimator, X, Y):
+    """Per output of a fitted estimator, its model on the standardised data.
+
+    Yields ``(r, model, units, standard, Z, target, memberships)``: the model in
+    the data's units and its antecedents on the standardised inputs ``Z`` and
+    output ``target``, with the memberships of Eq. (5) of the samples.
+    """
+    for r, (model, units) in enumerate(
+        zip(estimator.rules_, data_units(X, Y), strict=True)
+    ):
+        standard = to_standard_units(model, units)
+        Z = (X - units.x_mean) / units.x_scale
+        target = (Y[:, r] - units.y_mean) / units.y_scale
+        distances = squared_norm_distances(
+            np.c_[Z, target], standard.centers, standard.norm_matrices
+        )
+        memberships = fuzzy_memberships(distances, model.fuzzifier)
+        yield r, model, units, standard, Z, target, memberships
+
+
+def _refit_data(estimator, X, y):
+    """``X`` and ``Y`` (n_samples, n_outputs) for a fitted estimator's refit."""
+    check_is_fitted(estimator)
+    X, y = _training_data(estimator, X, y, reset=False)
+    Y = y.reshape(X.shape[0], -1)
+    if Y.shape[1] != estimator.n_outputs_:
+        raise ValueError(
+            f"y has {Y.shape[1]} output(s); the estimator was fitted on "
+            f"{estimator.n_outputs_}."
+        )
+    return X, Y
+
+
 def _constraints_by_output(constraints, n_outputs):
     """The constraint objects grouped by the output they name: {output: [...]}."""
     grouped = {}
@@ -182,14 +215,7 @@ def refit_consequents(
     refitted : Type2FuzzyRegressor
         A new fitted estimator (its ``constraints`` parameter is the one used).
     """
-    check_is_fitted(estimator)
-    X, y = _training_data(estimator, X, y, reset=False)
-    Y = y.reshape(X.shape[0], -1)
-    if Y.shape[1] != estimator.n_outputs_:
-        raise ValueError(
-            f"y has {Y.shape[1]} output(s); the estimator was fitted on "
-            f"{estimator.n_outputs_}."
-        )
+    X, Y = _refit_data(estimator, X, y)
     if sample_weight is not None:
         sample_weight = _check_sample_weight(sample_weight, X, ensure_non_negative=True)
     demo_weights = _sample_demonstration_weights(estimator, groups, X.shape[0])
@@ -202,20 +228,14 @@ def refit_consequents(
     input_range = np.stack([X.min(axis=0), X.max(axis=0)])
     models = []
     with single_blas_thread():
-        for r, (model, units) in enumerate(
-            zip(estimator.rules_, data_units(X, Y), strict=True)
+        for r, model, units, standard, Z, target, memberships in _standard_outputs(
+            estimator, X, Y
         ):
-            standard = to_standard_units(model, units)
-            Z = (X - units.x_mean) / units.x_scale
-            target = (Y[:, r] - units.y_mean) / units.y_scale
-            distances = squared_norm_distances(
-                np.c_[Z, target], standard.centers, standard.norm_matrices
-            )
             lower, upper = fit_consequents(
                 standard,
                 Z,
                 target,
-                fuzzy_memberships(distances, model.fuzzifier),
+                memberships,
                 sample_weight,
                 constraint_rows(grouped.get(r, []), model.n_rules, input_range, units),
                 options,
@@ -270,14 +290,7 @@ def leave_one_out_residuals(estimator, X, y, groups=None):
     residuals : ndarray of shape (n_samples, n_outputs)
         In the rows' order of ``X``.
     """
-    check_is_fitted(estimator)
-    X, y = _training_data(estimator, X, y, reset=False)
-    Y = y.reshape(X.shape[0], -1)
-    if Y.shape[1] != estimator.n_outputs_:
-        raise ValueError(
-            f"y has {Y.shape[1]} output(s); the estimator was fitted on "
-            f"{estimator.n_outputs_}."
-        )
+    X, Y = _refit_data(estimator, X, y)
     groups = check_groups(groups, X.shape[0])
     order = canonical_order(X, Y, groups)
     X, Y = X[order], Y[order]
@@ -285,18 +298,9 @@ def leave_one_out_residuals(estimator, X, y, groups=None):
     starts = demonstration_starts(groups)
     options = _identification_options(estimator)
     residuals = np.empty_like(Y)
-    for r, (model, units) in enumerate(
-        zip(estimator.rules_, data_units(X, Y), strict=True)
+    for r, _, units, standard, Z, target, memberships in _standard_outputs(
+        estimator, X, Y
     ):
-        standard = to_standard_units(model, units)
-        Z = (X - units.x_mean) / units.x_scale
-        target = (Y[:, r] - units.y_mean) / units.y_scale
-        memberships = fuzzy_memberships(
-            squared_norm_distances(
-                np.c_[Z, target], standard.centers, standard.norm_matrices
-            ),
-            model.fuzzifier,
-        )
         problem = ConsequentProblem(
             standard,
             Z,
@@ -598,15 +602,7 @@ class Type2FuzzyRegressor(RuleBasedRegressor):
         """
         X, y = _training_data(self, X, y, reset=True)
         n_samples = X.shape[0]
-        if n_samples < self.n_clusters:
-            raise ValueError(
-                f"n_samples={n_samples} should be >= n_clusters={self.n_clusters}."
-            )
-        if sample_weight is not None:
-            sample_weight = _check_sample_weight(
-                sample_weight, X, ensure_non_negative=True
-            )
-            check_positive_weights(sample_weight, self.n_clusters)
+        sample_weight = check_clustering_samples(X, sample_weight, self.n_clusters)
         Y = y.reshape(n_samples, -1)
         self.n_outputs_ = Y.shape[1]
         groups = check_groups(groups, n_samples)

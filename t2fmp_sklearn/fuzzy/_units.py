@@ -39,7 +39,9 @@ def data_units(X, Y):
     Parameters
     ----------
     X : ndarray of shape (n_samples, n_inputs)
+        Training inputs.
     Y : ndarray of shape (n_samples, n_outputs)
+        Training outputs, each standardised on its own.
 
     Returns
     -------

@@ -138,16 +138,19 @@ def modulation_error_scorer(estimator, X, y=None):
 
     Examples
     --------
-    >>> import numpy as np
+    The via-point at t = 1 s pulls the letter away from its learnt shape, by
+    ``Em`` (Eq. (30)):
+
+    >>> from t2fmp_sklearn.datasets import make_letter_demos
+    >>> X, y, groups = make_letter_demos("S", n_demos=4, random_state=0)
     >>> from t2fmp_sklearn import Type2FuzzyRegressor
-    >>> from t2fmp_sklearn.metrics import modulation_error_scorer
     >>> from t2fmp_sklearn.primitives import TrajectoryModulator
-    >>> t = np.linspace(0, 1, 50)[:, None]
-    >>> t2fmp = Type2FuzzyRegressor(4, membership_spread=0.05, random_state=0)
-    >>> modulator = TrajectoryModulator(t2fmp, via_inputs=[[0.5]],
-    ...                                 via_outputs=[[2.0]])
-    >>> score = modulation_error_scorer(modulator.fit(t, np.sin(3 * t[:, 0])), t)
-    >>> bool(score < 0)
+    >>> modulator = TrajectoryModulator(
+    ...     Type2FuzzyRegressor(6, random_state=0),
+    ...     via_inputs=[[1.0]], via_outputs=[[0.0, 0.0]],
+    ... ).fit(X, y, groups=groups)
+    >>> from t2fmp_sklearn.metrics import modulation_error_scorer
+    >>> bool(modulation_error_scorer(modulator, X) < 0)
     True
     """
     modulator, X = _final_modulator(estimator, X)

@@ -132,9 +132,8 @@ def rms_jerk(trajectory, inputs):
 
     Parameters
     ----------
-    trajectory : array-like of shape (n_samples, n_outputs) or (n_samples,)
-    inputs : array-like of shape (n_samples,) or (n_samples, 1)
-        Strictly increasing inputs (time stamps).
+    trajectory, inputs : array-like
+        As for :func:`rms_acceleration`.
 
     Returns
     -------
@@ -143,11 +142,13 @@ def rms_jerk(trajectory, inputs):
 
     Examples
     --------
+    A cubic has a constant jerk, and an acceleration that grows linearly:
+
     >>> import numpy as np
-    >>> from t2fmp_sklearn.metrics import rms_jerk
+    >>> from t2fmp_sklearn.metrics import rms_acceleration, rms_jerk
     >>> t = np.linspace(0, 1, 101)
-    >>> round(rms_jerk(t**3, t), 6)
-    6.0
+    >>> [round(metric(t**3, t), 3) for metric in (rms_acceleration, rms_jerk)]
+    [3.455, 6.0]
     """
     return _rms(finite_derivatives(trajectory, inputs, 3)[2])
 
@@ -158,9 +159,8 @@ def largest_velocity_step(trajectory, inputs):
 
     Parameters
     ----------
-    trajectory : array-like of shape (n_samples, n_outputs) or (n_samples,)
-    inputs : array-like of shape (n_samples,) or (n_samples, 1)
-        Strictly increasing inputs (time stamps).
+    trajectory, inputs : array-like
+        As for :func:`rms_acceleration`.
 
     Returns
     -------
@@ -176,9 +176,8 @@ def largest_acceleration_step(trajectory, inputs):
 
     Parameters
     ----------
-    trajectory : array-like of shape (n_samples, n_outputs) or (n_samples,)
-    inputs : array-like of shape (n_samples,) or (n_samples, 1)
-        Strictly increasing inputs (time stamps).
+    trajectory, inputs : array-like
+        As for :func:`rms_acceleration`.
 
     Returns
     -------

@@ -383,8 +383,8 @@ def _sum_of_distances(points, median):
 
     Parameters
     ----------
-    points : ndarray of shape (n_demos, n_points, n_outputs)
-    median : ndarray of shape (n_points, n_outputs)
+    points, median : ndarray
+        As for :func:`_weiszfeld_step`.
 
     Returns
     -------
@@ -403,12 +403,8 @@ def _newton_step(points, median, atol):
 
     Parameters
     ----------
-    points : ndarray of shape (n_demos, n_points, n_outputs)
-        Aligned demonstrations.
-    median : ndarray of shape (n_points, n_outputs)
-        Current iterate.
-    atol : float
-        Distance under which a point coincides with the iterate (left out).
+    points, median, atol
+        As for :func:`_weiszfeld_step` (the points within ``atol`` are left out).
 
     Returns
     -------
@@ -539,11 +535,8 @@ def demonstration_median(y, groups, *, max_iter=200, tol=1e-9):
 
     Parameters
     ----------
-    y : array-like of shape (n_samples, n_outputs) or (n_samples,)
-        H demonstrations of N samples each, stacked row by row.
-    groups : array-like of shape (n_samples,)
-        Demonstration label of every row; the rows of a demonstration are
-        contiguous and in time order.
+    y, groups : array-like
+        The demonstrations, as for :func:`demonstration_mean`.
     max_iter : int, default=200
         Maximum number of iterations.
     tol : float, default=1e-9

@@ -139,15 +139,9 @@ class Superposition:
         """The superposed trajectory and its derivatives, Eq. (25) by the product
         rule from the candidates' own derivatives.
 
-        Parameters
-        ----------
-        X : ndarray of shape (n_samples, n_inputs)
-        order : {0, 1, 2}, default=2
-
-        Returns
-        -------
-        derivatives : list of ndarray
-            ``Y`` (n, O), ``dY`` (n, O, I), ``d2Y`` (n, O, I, I) up to ``order``.
+        ``X`` (n_samples, n_inputs) and ``order`` (0, 1 or 2) as for the rule
+        sets; returns ``Y`` (n, O), ``dY`` (n, O, I) and ``d2Y`` (n, O, I, I) up
+        to ``order``.
         """
         candidates = self._candidate_derivatives(X, order)
         return superposed_derivatives(candidates, self._priorities(candidates, X))

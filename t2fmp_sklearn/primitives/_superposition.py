@@ -393,10 +393,9 @@ class TrajectorySuperposition(RuleBasedRegressor, _BaseComposition):
 
         Parameters
         ----------
-        X : array-like of shape (n_samples, n_features)
-            Inputs of the demonstrations.
-        y : array-like of shape (n_samples,) or (n_samples, n_outputs)
-            Outputs of the demonstrations.
+        X, y : array-like
+            The demonstrations, as for :meth:`TrajectoryModulator.fit
+            <t2fmp_sklearn.primitives.TrajectoryModulator.fit>`.
         groups : array-like of shape (n_samples,), default=None
             Demonstration of each sample, passed to the candidates whose ``fit``
             takes ``groups``.

@@ -296,11 +296,11 @@ def modulate_model(
     --------
     >>> import numpy as np
     >>> from t2fmp_sklearn import Type2FuzzyRegressor
-    >>> from t2fmp_sklearn.fuzzy import predict_model
-    >>> from t2fmp_sklearn.primitives import modulate_model
     >>> t = np.linspace(0, 1, 50)[:, None]
     >>> t2fmp = Type2FuzzyRegressor(4, membership_spread=0.05, random_state=0)
     >>> t2fmp = t2fmp.fit(t, np.sin(3 * t[:, 0]))
+    >>> from t2fmp_sklearn.fuzzy import predict_model
+    >>> from t2fmp_sklearn.primitives import modulate_model
     >>> model, nearest, replace = modulate_model(
     ...     t2fmp.models_[0], np.array([[0.5]]), np.array([2.0]), threshold=0.05)
     >>> predict_model(model, np.array([[0.5]])).round(12)

@@ -25,7 +25,7 @@ __getattr__, __dir__, __all__ = attach(
         "._validation": [
             "check_groups",
             "check_order",
-            "check_positive_weights",
+            "check_clustering_samples",
             "check_via_points",
             "constraint_output",
             "reference_inputs",

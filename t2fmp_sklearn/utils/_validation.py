@@ -77,15 +77,29 @@ def check_groups(groups, n_samples, *, contiguous=False):
     return groups
 
 
-def check_positive_weights(sample_weight, n_clusters):
-    """At least ``n_clusters`` samples of positive weight, for the clustering.
+def check_clustering_samples(X, sample_weight, n_clusters):
+    """Enough samples, and valid weights, for a clustering into ``n_clusters``.
 
     Parameters
     ----------
-    sample_weight : ndarray of shape (n_samples,)
-        Non-negative weights.
+    X : ndarray of shape (n_samples, n_features)
+    sample_weight : array-like of shape (n_samples,) or None
     n_clusters : int
+
+    Returns
+    -------
+    sample_weight : ndarray of shape (n_samples,) or None
+        Non-negative, at least ``n_clusters`` of them positive.
     """
+    if X.shape[0] < n_clusters:
+        raise ValueError(
+            f"n_samples={X.shape[0]} should be >= n_clusters={n_clusters}."
+        )
+    if sample_weight is None:
+        return None
+    from sklearn.utils.validation import _check_sample_weight  # not NumPy-only
+
+    sample_weight = _check_sample_weight(sample_weight, X, ensure_non_negative=True)
     n_positive = int(np.count_nonzero(sample_weight > 0))
     if n_positive < n_clusters:
         raise ValueError(
@@ -93,6 +107,7 @@ def check_positive_weights(sample_weight, n_clusters):
             f"into n_clusters={n_clusters} clusters needs at least as many samples "
             "of positive weight."
         )
+    return sample_weight
 
 
 def constraint_output(constraint, n_outputs, parameter="constraints"):
