@@ -31,7 +31,7 @@ __getattr__, __dir__, __all__ = attach(
             "leave_one_out_residuals",
             "refit_consequents",
         ],
-        "._rules": ["RuleBasedRegressor"],
+        "._rules": ["RuleBasedRegressor", "fitted_rules"],
         "._ruleset": ["RuleSet"],
         "._stack": ["ModelStack"],
     },

@@ -25,7 +25,32 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 from ..utils import check_order
 from ._ruleset import RuleSet
 
-__all__ = ["RuleBasedRegressor", "RuleSet"]
+__all__ = ["RuleBasedRegressor", "RuleSet", "fitted_rules"]
+
+
+def fitted_rules(estimator):
+    """The rule set a fitted estimator reproduces and its output transformer.
+
+    Read through the public interface of the rule-based estimators (``rules_``,
+    ``transformer_``; also behind a ``FrozenEstimator``, which exposes its
+    estimator's attributes). A pose primitive wrapped in a
+    ``TransformedTargetRegressor`` is unwrapped by
+    :func:`~t2fmp_sklearn.orientation.pose_primitive_parts` instead.
+
+    Parameters
+    ----------
+    estimator : object
+
+    Returns
+    -------
+    rules : RuleSet or None
+        None if the estimator has no fitted rule set.
+    transformer : fitted transformer or None
+    """
+    rules = getattr(estimator, "rules_", None)
+    if isinstance(rules, RuleSet):
+        return rules, getattr(estimator, "transformer_", None)
+    return None, None
 
 
 def _check_finite_result(arrays, X):

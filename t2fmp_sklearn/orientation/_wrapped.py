@@ -12,7 +12,7 @@ import numpy as np
 from sklearn.base import clone
 from sklearn.compose import TransformedTargetRegressor
 
-from ..fuzzy import RuleSet
+from ..fuzzy import RuleSet, fitted_rules
 
 
 def pose_primitive_parts(estimator):
@@ -50,9 +50,9 @@ def pose_primitive_parts(estimator):
     >>> rules.n_outputs, type(transformer).__name__
     (6, 'QuaternionTangentSpace')
     """
-    rules = getattr(estimator, "rules_", None)
-    if isinstance(rules, RuleSet):
-        return rules, getattr(estimator, "transformer_", None)
+    rules, transformer = fitted_rules(estimator)
+    if rules is not None:
+        return rules, transformer
     inner = getattr(getattr(estimator, "regressor_", None), "rules_", None)
     transformer = getattr(estimator, "transformer_", None)
     if isinstance(inner, RuleSet) and hasattr(transformer, "inverse_transform"):

@@ -34,7 +34,7 @@ import numpy as np
 from sklearn.base import MetaEstimatorMixin, clone
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from ..fuzzy import RuleBasedRegressor, Type2FuzzyRegressor
+from ..fuzzy import RuleBasedRegressor, Type2FuzzyRegressor, fitted_rules
 from ..orientation import model_outputs, pose_primitive_parts
 from ..utils import (
     HasMethods,
@@ -363,7 +363,9 @@ class TrajectoryModulator(MetaEstimatorMixin, RuleBasedRegressor):
     def _check_primitive(self, X, y):
         """The primitive's rules and transformer: one type-2 fuzzy model per
         output of ``y`` (of its transformer's output, for a pose primitive)."""
-        rules, transformer = pose_primitive_parts(self.estimator_)
+        rules, transformer = fitted_rules(self.estimator_)
+        if rules is None:  # a pose primitive, through its transformer
+            rules, transformer = pose_primitive_parts(self.estimator_)
         if rules is None:
             raise TypeError(
                 "The estimator must expose its fitted type-2 fuzzy models as "

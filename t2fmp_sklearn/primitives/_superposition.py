@@ -33,7 +33,7 @@ from sklearn.base import clone
 from sklearn.utils import Bunch
 from sklearn.utils.validation import check_is_fitted, has_fit_parameter, validate_data
 
-from ..fuzzy import RuleBasedRegressor, RuleSet
+from ..fuzzy import RuleBasedRegressor, RuleSet, fitted_rules
 from ..orientation import common_transformer, model_outputs, pose_primitive_parts
 from ..utils import (
     Interval,
@@ -160,7 +160,8 @@ def _fitted_rules(candidate):
     behind a ``FrozenEstimator``, which exposes its estimator's attributes), or,
     for a pose primitive, the rules of the tangent-space outputs.
     """
-    return pose_primitive_parts(candidate)[0]
+    rules = fitted_rules(candidate)[0]
+    return pose_primitive_parts(candidate)[0] if rules is None else rules
 
 
 def _distinct_keypoints(inputs, outputs, owners):
