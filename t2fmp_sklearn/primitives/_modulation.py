@@ -470,8 +470,10 @@ class TrajectoryModulator(MetaEstimatorMixin, RuleBasedRegressor):
         n_via = via_inputs.shape[0]
         constraint_rows = self._constraint_rows(n_via) if n_via else {}
         # A pose primitive's rules meet the via-poses' positions and rotation vectors.
+        if learned.transformer is not None:
+            via_outputs = model_outputs(learned.transformer, via_outputs)
         via_sets, positions, rows = self._via_sets(
-            via_inputs, model_outputs(learned.transformer, via_outputs), constraint_rows
+            via_inputs, via_outputs, constraint_rows
         )
         thresholds = self._thresholds()
         rules, structure = modulate_models(
