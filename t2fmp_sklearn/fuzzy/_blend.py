@@ -623,6 +623,29 @@ def _affine_weights(stack, X, order):
     return mu, w, gw, None
 
 
+def weighted_outputs(stack, weights, X):
+    """The outputs of Eq. (18) from its normalised interval weights.
+
+    ``y = ½ Σ_b Σ_l ω_bl a_bl · [1, x]``: the last step of :func:`blend`, for a
+    caller that needs the weights themselves too (the modulation's designs), so
+    that the outputs need no second pass.
+
+    Parameters
+    ----------
+    stack : ModelStack
+    weights : ndarray of shape (2, n_models, n_rules_max, n_samples)
+        From :func:`interval_weights` at ``X``.
+    X : ndarray of shape (n_samples, n_inputs)
+
+    Returns
+    -------
+    y : ndarray of shape (n_samples, n_models)
+    """
+    local = np.einsum("brpl,brln->brpn", stack.coef_t, weights)  # (2, R, p, n)
+    y = local[:, :, 0] + np.einsum("brin,ni->brn", local[:, :, 1:], X)
+    return 0.5 * y.sum(axis=0).T
+
+
 def blend(stack, X, order=0, memberships=False):
     """The reproduction of every model of a stack and its input derivatives.
 

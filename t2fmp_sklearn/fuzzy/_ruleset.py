@@ -17,6 +17,7 @@ import numpy as np
 
 from ..utils import single_blas_thread
 from ._band import band_variance
+from ._blend import weighted_outputs
 from ._model import Type2FuzzyModel
 from ._stack import ModelStack
 from ._units import inputs_to_standard
@@ -351,6 +352,24 @@ class RuleSet:
             Zero for the padding of models with fewer rules.
         """
         return self.stack.memberships(self.standardise(X))
+
+    def weights_and_outputs(self, X):
+        """Memberships, interval weights and outputs of Eq. (18) in one pass.
+
+        Parameters
+        ----------
+        X : ndarray of shape (n_samples, n_inputs)
+
+        Returns
+        -------
+        memberships : ndarray of shape (n_outputs, n_rules_max, n_samples)
+        weights : ndarray of shape (2, n_outputs, n_rules_max, n_samples)
+        y : ndarray of shape (n_samples, n_outputs)
+            :meth:`predict` (to rounding).
+        """
+        Z = self.standardise(X)
+        mu, w, _, _ = self.stack.interval_weights(Z, 0)
+        return mu, w, weighted_outputs(self.stack, w, Z)
 
     def interval_weights(self, X, order=0):
         """Memberships and interval weights of Eq. (18), with their derivatives in

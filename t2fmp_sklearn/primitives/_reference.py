@@ -147,7 +147,7 @@ def modulation_reference(rules, X, n_grid=None):
 def _with_learned_least_squares(reference, models, rules):
     """The reference with ``B`` and ``BᵀB / n``, ``CᵀC / n`` of the learned rules."""
     inputs = reference.inputs
-    weights, _ = weights_and_outputs(rules, inputs)
+    _, weights, _ = weights_and_outputs(rules, inputs)
     design = design_rows(
         weights, standardised(reference, inputs), reference.centres, reference.real
     )
@@ -188,13 +188,12 @@ def anchor_diagonal(reference, models, K):
 
 
 def weights_and_outputs(rules, points):
-    """``ω̄`` (n_models, n_rules_max, n_points) and the outputs (n_models, n_points).
-
-    The mean of the lower and upper weights of Eq. (18), and the outputs of the
-    blend kernel (:meth:`~t2fmp_sklearn.fuzzy.RuleSet.predict`).
-    """
-    weights = rules.interval_weights(points)[1]  # (2, R, L, n), Eq. (18)
-    return 0.5 * (weights[0] + weights[1]), rules.predict(points).T
+    """The memberships of Eq. (15) (n_models, n_rules_max, n_points), ``ω̄`` (the
+    same shape: the mean of the lower and upper weights of Eq. (18)) and the
+    outputs (n_models, n_points), in one pass of the blend kernel
+    (:meth:`~t2fmp_sklearn.fuzzy.RuleSet.weights_and_outputs`)."""
+    mu, weights, outputs = rules.weights_and_outputs(points)
+    return mu, 0.5 * (weights[0] + weights[1]), outputs.T
 
 
 def design_rows(weights, z, centres, free):

@@ -84,10 +84,13 @@ def _changes_of_learned_rules(
         ``{output: ndarray (n_rules, n_inputs + 1)}`` in data units, for the
         outputs whose via-points the learned rules meet without swinging beyond
         them; the others are left out.
+    memberships : dict
+        ``{output: ndarray (n_rules, n_via)}``: the type-1 memberships of Eq.
+        (15) at each output's via inputs (the band's conditioning).
     """
     fixed = [r for r, via in enumerate(via_sets) if via is not None]
     all_via = np.concatenate([via_sets[r][0] for r in fixed])
-    weights, outputs = weights_and_outputs(learned, all_via)
+    mu, weights, outputs = weights_and_outputs(learned, all_via)
     counts = np.array([len(via_sets[r][1]) for r in fixed])
     V = counts.max()
     # Row of each output's k-th via-point among all via inputs (padded).
@@ -121,25 +124,24 @@ def _changes_of_learned_rules(
     swing = np.max(np.abs(reference.design[fixed] @ delta), axis=(1, 2))
     good = (missed <= _EXACT_RTOL * scale) & (swing <= _MAX_SWING * scale)
     n_inputs = reference.mean.size
-    changes = {}
+    changes, memberships = {}, {}
     for k, r in enumerate(fixed):
         if good[k]:
-            change = delta[k, :, 0].reshape(-1, n_inputs + 1)[: models[r].n_rules]
+            n_rules = models[r].n_rules
+            change = delta[k, :, 0].reshape(-1, n_inputs + 1)[:n_rules]
             changes[r] = centred_to_data(
                 change, models[r].centers[:, :n_inputs], reference.scale
             )
-    return changes
+            memberships[r] = mu[r, :n_rules][:, index[k, : counts[k]]]
+    return changes, memberships
 
 
-def _band_conditioning(learned, output, via_inputs):
-    """``M`` of the band of output model ``output`` conditioned on its via-points.
-
-    None where the model has no calibrated band (Eq. (19) as printed).
-    """
-    model = learned.models[output]
+def _band_conditioning(model, memberships):
+    """``M`` of the band of ``model`` conditioned on its via-points, from the
+    memberships there (n_rules, n_via); None where the model has no calibrated
+    band (Eq. (19) as printed)."""
     if model.band_coef is None:
         return None
-    memberships = learned.memberships(via_inputs)[output, : model.n_rules]
     return via_conditioning(memberships)
 
 
@@ -208,7 +210,7 @@ def modulate_models(
         if via_coef == "smooth":
             options["via_coef"] = "global"
         return with_via_rules(models, via_sets, options, reference, learned)
-    changes = _changes_of_learned_rules(
+    changes, memberships = _changes_of_learned_rules(
         models, via_sets, reference, learned, smoothing, cache
     )
     modulated = list(models)
@@ -217,7 +219,7 @@ def modulate_models(
         modulated[r] = model._replace(
             lower_coef=model.lower_coef + change,
             upper_coef=model.upper_coef + change,
-            band_conditioning=_band_conditioning(learned, r, via_sets[r][0]),
+            band_conditioning=_band_conditioning(model, memberships[r]),
         )
     rest = [None if r in changes else via for r, via in enumerate(via_sets)]
     if all(via is None for via in rest):

@@ -307,7 +307,7 @@ def with_via_rules(models, via_sets, options, reference, learned):
     if how in CLOSED_FORMS and not constraint_rows:
         return rules, summary
     grid, outputs = _reference_points(reference, all_via, learned)
-    evaluation = (*weights_and_outputs(rules, grid), outputs, grid)
+    evaluation = (*weights_and_outputs(rules, grid)[1:], outputs, grid)
     batch = _objectives(structures, fixed, evaluation, reference, how)
     x = np.zeros(batch.free.shape)
     plain = [k for k, r in enumerate(fixed) if r not in constraint_rows]

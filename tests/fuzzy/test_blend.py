@@ -114,3 +114,18 @@ def test_far_inputs_stay_finite():
     assert all(np.all(np.isfinite(v)) for v in values)
     # The packed stack is rebuilt from the models alone, on the same path.
     assert ModelStack(model.rules_.standard_models()).packed.size == 2
+
+
+@pytest.mark.parametrize("interval", ["proportional", "smooth-clip", "clip"])
+@pytest.mark.parametrize("n_inputs", [1, 2])
+def test_weights_and_outputs_reproduce_predict(interval, n_inputs):
+    model, X = _fit(n_inputs, interval=interval)
+    Xq = _queries(X)
+    mu, w, y = model.rules_.weights_and_outputs(Xq)
+    expected = model.predict(Xq).reshape(len(Xq), -1)
+    scale = np.abs(expected).max()
+    np.testing.assert_allclose(y, expected, rtol=1e-12, atol=1e-12 * scale)
+    np.testing.assert_allclose(w.sum(axis=2), 1.0, rtol=1e-12)  # each bound
+    ref_mu, ref_w, _, _ = model.rules_.interval_weights(Xq)
+    np.testing.assert_array_equal(mu, ref_mu)
+    np.testing.assert_array_equal(w, ref_w)
