@@ -242,6 +242,40 @@ def _line_terms(pack, s, order):
     return terms, gains
 
 
+def _line_quotients(sums, s, order):
+    """``y``, ``dy/ds``, ``d²y/ds²`` of the one-input path by the quotient rule.
+
+    Parameters
+    ----------
+    sums : ndarray of shape (n_models, 2, 3, order + 1, n)
+        Per model and bound, ``Σ ρ g c_0``, ``Σ ρ g c_1`` and ``W = Σ ρ g``, each
+        with its derivatives in ``s`` (the gains' product with :func:`_line_terms`).
+    s : ndarray of shape (n,)
+    order : {0, 1, 2}
+    """
+    A0, A1, W = sums[:, :, 0], sums[:, :, 1], sums[:, :, 2]
+    N = A1 * s  # (R, 2, K, n): every derivative of Σ ρ g (c_0 + c_1 s), less c_1
+    N += A0
+    y_b = N[:, :, 0] / W[:, :, 0]
+    result = [y_b.sum(axis=1).T]
+    if order == 0:
+        return result
+    inverse = 1.0 / W[:, :, 0]
+    dy_b = N[:, :, 1] + A1[:, :, 0]
+    dy_b -= y_b * W[:, :, 1]
+    dy_b *= inverse
+    result.append(dy_b.sum(axis=1).T[:, :, None])
+    if order == 1:
+        return result
+    d2y_b = N[:, :, 2]
+    d2y_b += 2.0 * A1[:, :, 1]
+    d2y_b -= 2.0 * dy_b * W[:, :, 1]
+    d2y_b -= y_b * W[:, :, 2]
+    d2y_b *= inverse
+    result.append(d2y_b.sum(axis=1).T[:, :, None, None])
+    return result
+
+
 def _general_terms(pack, X, order):
     """Ratios and their derivatives in the whitened coordinates (any inputs).
 
@@ -338,6 +372,12 @@ def _packed_block(pack, X, order, ratios=True):
         terms, gains = _general_terms(pack, X, order), pack.gains
     size = terms.shape[2]
     products = np.matmul(gains, terms.reshape(n_models, terms.shape[1], -1))
+    if line is not None:
+        sums = products.reshape(n_models, 2, 3, size, -1)
+        derivatives = _line_quotients(sums, X[:, 0], order)
+        if not ratios:
+            return derivatives, None
+        return derivatives, terms[:, :, 0] * line[3]
     T = products.reshape(n_models, 2, n_inputs + 2, size, -1).transpose(2, 1, 0, 3, 4)
     if not ratios:
         return _quotients(T, X, order), None
@@ -425,10 +465,9 @@ class LineRow:
         # Within this distance of the inputs' mean no step overflows (|z| < 1e100).
         self.mean, self.reach = mean, 1e100 * scale
         self.exponent = q = pack.exponent
-        # [ρ, ρ', ρ''] = ρ [1, -2q v, 4(q² + q) v² - 2q α² / D], v = α e / D.
-        self.first = -2.0 * q
-        self.second = 4.0 * (q * q + q)
-        self.curvature = 2.0 * q * alpha * alpha
+        # [ρ, ρ', ρ''] = ρ [1, -2q v, 4(q² + q) v² - 2q α² / D], v = α e / D: the
+        # products [ρ, ρ v, ρ v², ρ / D] side by side, the constants and α² folded
+        # into block diagonals of the gains (one product per order).
         gains = pack.gains.reshape(R, 2, 3, L)  # (model, bound, [c_0, c_1, g], rule)
         data = gains.copy()
         data[:, :, 0] -= gains[:, :, 1] * (mean / scale)
@@ -437,9 +476,18 @@ class LineRow:
         for r in range(R):
             block[:, :, r, r] = data[r].transpose(1, 0, 2)
         self.gains = gains = block.reshape(3 * 2 * R, R * L)
-        # The ratios and their derivatives side by side, one product: block
-        # diagonals of 2 and 3 copies of the gains.
-        self.gains_by_order = {k: np.kron(np.eye(k), gains) for k in (2, 3)}
+        zero = np.zeros_like(gains)
+        first = -2.0 * q * gains
+        self.gains_by_order = {
+            1: np.block([[gains, zero], [zero, first]]),
+            2: np.block(
+                [
+                    [gains, zero, zero, zero],
+                    [zero, first, zero, zero],
+                    [zero, zero, 4.0 * (q * q + q) * gains, first * alpha * alpha],
+                ]
+            ),
+        }
 
     def evaluate(self, x, order):
         """``[y, dy, d2y]`` at the scalar input ``x``, shapes (1, R), (1, R, 1),
@@ -465,16 +513,12 @@ class LineRow:
             return _row_values((self.gains @ ratios).tolist(), x, self.R)
         v = self.alpha * e
         v *= inverse  # ∂D/∂x / (2 D)
-        terms = np.empty((order + 1, v.size))
-        terms[0] = ratios
-        first = np.multiply(ratios, v, out=terms[1])
-        first *= self.first
-        if order > 1:
-            second = np.multiply(v, v, out=terms[2])
-            second *= self.second
-            second -= self.curvature * inverse
-            second *= ratios
-        rows = (self.gains_by_order[order + 1] @ terms.ravel()).tolist()
+        rv = ratios * v
+        if order == 1:
+            terms = np.concatenate((ratios, rv))
+        else:
+            terms = np.concatenate((ratios, rv, rv * v, ratios * inverse))
+        rows = (self.gains_by_order[order] @ terms).tolist()
         return _row_quotients(rows, x, self.R, order)
 
 
