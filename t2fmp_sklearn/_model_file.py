@@ -69,7 +69,7 @@ def allowed_types():
     from .cluster import GKClustering
     from .environment import FMPEC, CollisionPlane, EnvironmentClassifier
     from .fuzzy import RuleSet, Type2FuzzyModel, Type2FuzzyRegressor
-    from .primitives import ModulationReference, TrajectoryModulator
+    from .primitives import LearnedPrimitive, ModulationReference, TrajectoryModulator
 
     classes = (
         Type2FuzzyRegressor,  # t2fmp fit
@@ -77,6 +77,7 @@ def allowed_types():
         Type2FuzzyModel,  # one output model of a rule set
         TrajectoryModulator,  # t2fmp replan
         ModulationReference,  # the modulator's learned least squares
+        LearnedPrimitive,  # the modulator's learned models
         FMPEC,  # t2fmp avoid
         CollisionPlane,  # FMPEC's planes_
         EnvironmentClassifier,  # FMPEC's environment_

@@ -7,8 +7,9 @@ a demonstration contiguous and in time order. Point clouds come back as one row 
 point.
 
 Real data sets are read where they lie: a relative file name that does not exist
-from the working directory is looked up in the folder named by the environment
-variable ``T2FMP_DATA_DIR``.
+from the working directory is looked up in the data folder (:func:`data_dir`: the
+folder named by the environment variable ``T2FMP_DATA_DIR``, else
+``../shared/data`` beside the repository).
 """
 
 import os
@@ -31,18 +32,48 @@ _DEFAULT_DT = 0.01
 DATA_DIR_VARIABLE = "T2FMP_DATA_DIR"
 
 
-def _data_dir():
-    """``$T2FMP_DATA_DIR`` as a folder, None if unset; an error if not a folder."""
+def _repositories():
+    """Where the repository may be: the working directory, the source tree."""
+    return [Path.cwd(), Path(__file__).resolve().parents[2]]
+
+
+def data_dir():
+    """The folder of the real data sets, or None when none is found.
+
+    The one lookup of the data folder, for the loaders, the tests and the
+    benchmarks: ``$T2FMP_DATA_DIR`` when set, else ``../shared/data`` beside the
+    repository (beside the working directory, or beside the source tree of an
+    editable install) when it exists.
+
+    Returns
+    -------
+    folder : pathlib.Path or None
+
+    Raises
+    ------
+    NotADirectoryError
+        If ``T2FMP_DATA_DIR`` is set to something that is not a folder: a typo must
+        not turn into a silent fallback.
+
+    Examples
+    --------
+    >>> from t2fmp_sklearn.datasets import data_dir
+    >>> folder = data_dir()  # None, or the folder holding 2Dletters/
+    """
     value = os.environ.get(DATA_DIR_VARIABLE)
-    if not value:
-        return None
-    folder = Path(value).expanduser()
-    if not folder.is_dir():
-        raise FileNotFoundError(
-            f"{DATA_DIR_VARIABLE}={value!r} is not a directory (it names the folder "
-            "of the data sets, e.g. the one holding 2Dletters/)."
-        )
-    return folder
+    if value:
+        folder = Path(value).expanduser()
+        if not folder.is_dir():
+            raise NotADirectoryError(
+                f"{DATA_DIR_VARIABLE}={value!r} is not a directory (it names the "
+                "folder of the data sets, e.g. the one holding 2Dletters/)."
+            )
+        return folder
+    for repository in _repositories():
+        candidate = repository.parent / "shared" / "data"
+        if candidate.is_dir():
+            return candidate.resolve()
+    return None
 
 
 def _resolve(path, what, letter_folder=None):
@@ -66,7 +97,7 @@ def _resolve(path, what, letter_folder=None):
     if given.is_file():
         return given
     tried = [str(given)]
-    folder = None if given.is_absolute() else _data_dir()
+    folder = None if given.is_absolute() else data_dir()
     if folder is not None:
         candidates = [folder / given]
         name = str(path)
@@ -78,7 +109,7 @@ def _resolve(path, what, letter_folder=None):
             tried.append(str(candidate))
     hint = "" if folder is not None or given.is_absolute() else (
         f" (a relative name is also looked up in ${DATA_DIR_VARIABLE}, which is "
-        "not set)"
+        "not set, and in ../shared/data beside the repository, which is absent)"
     )
     raise FileNotFoundError(f"No such {what} file: {' or '.join(tried)}{hint}.")
 
@@ -118,8 +149,8 @@ def _read_mat_demos(path):
 
     Returns
     -------
-    structs : list of scipy.io.matlab.mat_struct
-        One struct per demonstration, in file order.
+    structs : list of dict
+        The fields of every demonstration's struct, in file order.
     """
     try:
         content = loadmat(path, squeeze_me=False, struct_as_record=False)
@@ -145,7 +176,11 @@ def _read_mat_demos(path):
     for i, struct in enumerate(structs):
         if not isinstance(struct, mat_struct):
             raise ValueError(f"{path}: demos{{{i + 1}}} is not a struct.")
-    return structs
+    # A mat_struct holds its fields as attributes (and its own bookkeeping).
+    return [
+        {name: value for name, value in vars(struct).items() if name[0] != "_"}
+        for struct in structs
+    ]
 
 
 def _struct_time(struct, n_samples, dt, what, source):
@@ -153,8 +188,8 @@ def _struct_time(struct, n_samples, dt, what, source):
 
     Parameters
     ----------
-    struct : scipy.io.matlab.mat_struct
-        The demonstration.
+    struct : dict
+        The fields of the demonstration.
     n_samples : int
         Number of samples T of the demonstration.
     dt : float or None
@@ -167,9 +202,8 @@ def _struct_time(struct, n_samples, dt, what, source):
     time : ndarray of shape (n_samples,)
         Time of each sample.
     """
-    names = struct._fieldnames
-    if dt is None and "t" in names:
-        time = _as_float_array(struct.t, f"{what} field 't'", source).reshape(-1)
+    if dt is None and "t" in struct:
+        time = _as_float_array(struct["t"], f"{what} field 't'", source).reshape(-1)
         if time.size != n_samples:
             raise ValueError(
                 f"{source}: {what} field 't' has {time.size} values for "
@@ -177,8 +211,9 @@ def _struct_time(struct, n_samples, dt, what, source):
             )
         _check_finite(time, f"{what} field 't'", source)
         return time
-    if dt is None and "dt" in names:
-        stored = _as_float_array(struct.dt, f"{what} field 'dt'", source).reshape(-1)
+    if dt is None and "dt" in struct:
+        stored = _as_float_array(struct["dt"], f"{what} field 'dt'", source)
+        stored = stored.reshape(-1)
         if stored.size != 1 or not np.isfinite(stored[0]) or stored[0] <= 0:
             raise ValueError(f"{source}: {what} field 'dt' is not a positive scalar.")
         dt = float(stored[0])
@@ -206,16 +241,16 @@ def _demos_from_mat(path, fields, dt):
     times, outputs, widths = [], [], None
     for i, struct in enumerate(_read_mat_demos(path)):
         what = f"demos{{{i + 1}}}"
-        missing = [f for f in fields if f not in struct._fieldnames]
+        missing = [f for f in fields if f not in struct]
         if missing:
             raise ValueError(
                 f"{path}: {what} has no field(s) {missing}; its fields are "
-                f"{list(struct._fieldnames)}."
+                f"{list(struct)}."
             )
         # Fields are stored feature-major, (n_dims, T): transpose to sample rows.
         blocks = []
         for field in fields:
-            block = _as_float_array(getattr(struct, field), f"{what}.{field}", path)
+            block = _as_float_array(struct[field], f"{what}.{field}", path)
             if block.ndim != 2:
                 raise ValueError(
                     f"{path}: {what}.{field} must be a 2-D (n_dims, T) array, "

@@ -63,6 +63,16 @@ def _median_time(func, repeat=25):
     return float(np.median(times))
 
 
+def _met(inputs, targets, reached, label=""):
+    """The columns of a table of points to pass through: where, what, how close."""
+    return {
+        "t [s]": inputs[:, 0],
+        f"x{label}": targets[:, 0],
+        f"y{label}": targets[:, 1],
+        "error": np.linalg.norm(reached - targets, axis=1),
+    }
+
+
 def _smoothness_notes(learned, modulated, times):
     """RMS acceleration and jerk, and the refinement ratios, as text."""
     start, stop = float(times.min()), float(times.max())
@@ -90,12 +100,9 @@ def modulation_section(context):
     reached = modulator.predict(via_inputs)
     table = pd.DataFrame(
         {
-            "t [s]": via_inputs[:, 0],
-            "x target": via_outputs[:, 0],
-            "y target": via_outputs[:, 1],
+            **_met(via_inputs, via_outputs, reached, " target"),
             "x reached": reached[:, 0],
             "y reached": reached[:, 1],
-            "error": np.linalg.norm(reached - via_outputs, axis=1),
             "speed": speed(modulator, via_inputs),
             "learned speed": speed(learned_modulator, via_inputs),
         },
@@ -173,10 +180,7 @@ def superposition_section(context):
     priority = superposition.candidate_memberships(keypoint_inputs)
     table = pd.DataFrame(
         {
-            "t [s]": keypoint_inputs[:, 0],
-            "x": keypoint_outputs[:, 0],
-            "y": keypoint_outputs[:, 1],
-            "error": np.linalg.norm(reached - keypoint_outputs, axis=1),
+            **_met(keypoint_inputs, keypoint_outputs, reached),
             "priority of its candidate": np.diag(priority),
         },
         index=pd.Index([name for name, _ in candidates], name="keypoint of"),

@@ -6,7 +6,7 @@ evaluator with ``predict(X)`` and ``predict_derivatives(X, order)``, equal to th
 estimator's methods. It reuses the package's own NumPy-only reproduction: the
 :class:`~t2fmp_sklearn.fuzzy.RuleSet` and its packed
 :class:`~t2fmp_sklearn.fuzzy.ModelStack` (Eqs. (15)-(19)), the superposition of
-Eqs. (23)-(25) and the GMR of :mod:`~t2fmp_sklearn.export._gmr`; importing this
+Eqs. (23)-(25) and the GMR of :mod:`~t2fmp_sklearn.baselines._gmr_math`; importing this
 module loads neither scikit-learn, SciPy, cvxpy nor pandas.
 """
 
@@ -14,12 +14,8 @@ import math
 
 import numpy as np
 
-from ..primitives._superposition_math import (
-    distance_products,
-    priority_derivatives,
-    squared_distances,
-    superposed_derivatives,
-)
+from ..baselines import ConditionalGaussians, gmr_derivatives
+from ..primitives import Superposition
 from ..utils import check_order
 from ._format import (
     GMR_FIELDS,
@@ -28,7 +24,6 @@ from ._format import (
     read_model_file,
     rules_from_arrays,
 )
-from ._gmr import gmr_evaluate
 
 
 class Evaluator:
@@ -140,30 +135,17 @@ class RulesEvaluator(Evaluator):
         The fitted rules, Eqs. (15)-(19).
     """
 
-    def __init__(self, header, rules, input_units):
+    def __init__(self, header, rules):
         super().__init__(header)
         self.rules = rules
-        self._input_units = input_units
-        self._stack = rules.stack  # packed once, at load
-
-    def predict(self, X):
-        """:meth:`Evaluator.predict`, straight to the packed rules."""
-        # The shortest way through (one time step of a control loop): no list of
-        # derivatives, the packed rules at hand.
-        X = self._inputs(X)
-        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            y = self._stack.predict(X)
-        if not _all_finite(y):
-            _finite([y], X)  # raises
-        return y[:, 0] if self._single_output else y
+        rules.pack()  # every path packed at load, none in the control loop
 
     def _evaluate(self, X, order):
+        row = self.rules.predict_one(X, order)  # a control loop's step: finite
+        if row is not None:
+            return row
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            if order == 0:
-                return _finite([self._stack.predict(X)], X)
-            derivatives = self.rules.predict_derivatives(
-                X, order, input_units=self._input_units
-            )
+            derivatives = self.rules.predict_derivatives(X, order)
         return _finite(derivatives, X)
 
 
@@ -172,35 +154,20 @@ class SuperpositionEvaluator(Evaluator):
 
     Attributes
     ----------
-    rules : RuleSet
-        The candidates' rules, candidate after candidate.
+    model : Superposition
+        The candidates' rules (candidate after candidate), the keypoints and the
+        priorities' parameters: the model the estimator reproduces.
     """
 
-    def __init__(self, header, rules, keypoints):
+    def __init__(self, header, model):
         super().__init__(header)
-        self.rules = rules
-        self._n_candidates = int(header["n_candidates"])
-        self._input_scale = float(header["input_scale"])
-        self._fuzzifier = float(header["fuzzifier"])
-        self._keypoints = keypoints
+        self.model = model
+        model.candidates.pack()
 
     def _evaluate(self, X, order):
-        stack = self.rules.stack
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            parts = stack.predict_derivatives(X, order) if order else [stack.predict(X)]
-        shape = (X.shape[0], self._n_candidates, self.n_outputs_)
-        candidates = [
-            np.moveaxis(part.reshape(shape + part.shape[2:]), 1, 0) for part in parts
-        ]
-        distances = squared_distances(
-            candidates,
-            X,
-            self._keypoints["keypoint_inputs"],
-            self._keypoints["keypoint_outputs"],
-            self._input_scale,
-        )
-        priorities = priority_derivatives(distance_products(distances), self._fuzzifier)
-        return _finite(superposed_derivatives(candidates, priorities), X)
+            derivatives = self.model.predict_derivatives(X, order)
+        return _finite(derivatives, X)
 
 
 class GMREvaluator(Evaluator):
@@ -208,10 +175,10 @@ class GMREvaluator(Evaluator):
 
     def __init__(self, header, conditional):
         super().__init__(header)
-        self._conditional = conditional
+        self._conditional = ConditionalGaussians(**conditional)
 
     def _evaluate(self, X, order):
-        return gmr_evaluate(X, self._conditional, order)
+        return gmr_derivatives(X, self._conditional, order)
 
 
 def _input_units(header, arrays):
@@ -269,10 +236,18 @@ def load_evaluator(path):
             "O": int(header["n_outputs"]),
         }
         return GMREvaluator(header, checked_fields(arrays, GMR_FIELDS, "gmr/", sizes))
-    rules = rules_from_arrays(header, arrays)
+    rules = rules_from_arrays(header, arrays, _input_units(header, arrays))
     if kind == "rules":
-        return RulesEvaluator(header, rules, _input_units(header, arrays))
+        return RulesEvaluator(header, rules)
     sizes = {"K": int(header["n_keypoints"]), "I": rules.n_inputs}
     sizes["O"] = int(header["n_outputs"])
     keypoints = checked_fields(arrays, SUPERPOSITION_FIELDS, "", sizes)
-    return SuperpositionEvaluator(header, rules, keypoints)
+    model = Superposition(
+        rules,
+        int(header["n_candidates"]),
+        keypoints["keypoint_inputs"],
+        keypoints["keypoint_outputs"],
+        float(header["input_scale"]),
+        float(header["fuzzifier"]),
+    )
+    return SuperpositionEvaluator(header, model)

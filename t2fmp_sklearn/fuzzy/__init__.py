@@ -5,6 +5,8 @@ from .._lazy import attach
 __getattr__, __dir__, __all__ = attach(
     __name__,
     {
+        "._band": ["band_variance", "via_conditioning"],
+        "._blend": ["blend", "interval_weights"],
         "._consequents": ["global_consequents", "local_consequents"],
         "._constraints": [
             "LinearConstraint",
@@ -23,8 +25,13 @@ __getattr__, __dir__, __all__ = attach(
             "predict_model",
             "type2_weights",
         ],
-        "._regressor": ["PAPER_PARAMETERS", "Type2FuzzyRegressor", "refit_consequents"],
-        "._rules": ["RuleSetMixin"],
+        "._regressor": [
+            "PAPER_PARAMETERS",
+            "Type2FuzzyRegressor",
+            "leave_one_out_residuals",
+            "refit_consequents",
+        ],
+        "._rules": ["RuleBasedRegressor", "fitted_rules"],
         "._ruleset": ["RuleSet"],
         "._stack": ["ModelStack"],
     },

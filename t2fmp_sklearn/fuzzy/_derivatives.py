@@ -20,7 +20,9 @@ models ``r``, rules ``l`` and samples ``n`` (samples last, as in
 4. the type-reduced output ``y = ½ Σ_b Σ_l ω_bl (a_bl · [1; s])``.
 
 Arrays: gradients carry an input axis ``i`` before the samples, ``(..., I, n)``;
-Hessians two, ``(..., I, I, n)``.
+Hessians two, ``(..., I, I, n)``. These are the stages of the staged path of the
+blend kernel (:mod:`~t2fmp_sklearn.fuzzy._blend`), which contracts the weights
+with the coefficients (stage 4) and holds the packed path of the affine models.
 """
 
 import numpy as np
@@ -254,58 +256,3 @@ def normalized_derivatives(bounds, gbounds, Hbounds, order):
         ..., None, :
     ]
     return w, gw, Hw
-
-
-def weight_derivatives(stack, X, order):
-    """Normalised lower and upper weights of Eq. (18) and their input derivatives.
-
-    Stages 1-3 of the module notes; the parameters are those of
-    :func:`membership_derivatives`.
-
-    Returns
-    -------
-    weights : ndarray of shape (2, n_models, n_rules_max, n_samples)
-        Each sums to one over the rules.
-    gradients : ndarray of shape (2, n_models, n_rules_max, n_inputs, n_samples)
-        or None
-    hessians : ndarray of shape (2, n_models, n_rules_max, n_inputs, n_inputs,
-        n_samples) or None
-    """
-    mu, gmu, Hmu = membership_derivatives(stack, X, order)
-    bounds = bound_derivatives(stack, mu, gmu, Hmu, order)
-    return normalized_derivatives(*bounds, order)
-
-
-def output_derivatives(stack, X, order):
-    """The reproduction of every model and its gradient and Hessian in the input.
-
-    ``y = ½ Σ_b Σ_l ω_bl f_bl`` with ``f_bl = a_bl · [1; s]``;
-    ``∇y = ½ Σ (∇ω f + ω a_s)``; ``∇²y = ½ Σ (∇²ω f + ∇ω a_sᵀ + a_s ∇ωᵀ)`` with
-    ``a_s`` the slopes.
-
-    Returns
-    -------
-    derivatives : list of ndarray
-        ``[y]`` of shape (n_samples, n_models), then ``dy`` of shape (n_samples,
-        n_models, n_inputs) and ``d2y`` of shape (n_samples, n_models, n_inputs,
-        n_inputs) up to ``order``.
-    """
-    w, gw, Hw = weight_derivatives(stack, X, order)
-    coef = stack.coef_t  # (2, R, p, L)
-    local = coef[:, :, 0, :, None] + np.einsum("bril,ni->brln", coef[:, :, 1:, :], X)
-    y = 0.5 * np.einsum("brln,brln->rn", w, local)
-    result = [y.T]
-    if order:
-        slopes = coef[:, :, 1:, :]  # (2, R, I, L)
-        gy = 0.5 * (
-            np.einsum("brlin,brln->rin", gw, local)
-            + np.einsum("brln,bril->rin", w, slopes)
-        )
-        result.append(gy.transpose(2, 0, 1))
-    if order > 1:
-        cross = np.einsum("brlin,brkl->rikn", gw, slopes)
-        Hy = 0.5 * (
-            np.einsum("brlikn,brln->rikn", Hw, local) + cross + cross.swapaxes(1, 2)
-        )
-        result.append(Hy.transpose(3, 0, 1, 2))
-    return result

@@ -19,7 +19,9 @@ import warnings
 
 import numpy as np
 from sklearn.exceptions import ConvergenceWarning
-from sklearn.utils.validation import check_array, check_consistent_length
+from sklearn.utils.validation import check_array
+
+from ..utils import check_groups
 
 # Distances below this fraction of the data extent count as "coinciding" points in
 # the Weiszfeld iterations; far below any meaningful trajectory resolution.
@@ -68,32 +70,17 @@ def _check_groups(groups, n_samples):
     counts : ndarray of shape (n_groups,)
         Number of rows of each demonstration.
     """
+    groups = check_groups(groups, n_samples, contiguous=True)
     if groups is None:
         return (
             np.zeros(n_samples, dtype=np.intp),
             np.zeros(1, dtype=np.intp),
             np.array([n_samples]),
         )
-    groups = np.asarray(groups)
-    if groups.ndim != 1:
-        raise ValueError(
-            f"groups must be 1-D (one label per row), got shape {groups.shape}."
-        )
-    check_consistent_length(np.empty(n_samples), groups)
     _, starts, inverse, counts = np.unique(
         groups, return_index=True, return_inverse=True, return_counts=True
     )
-    inverse = inverse.reshape(-1)
-    # A label that reappears after another one means its rows are split: time
-    # order inside a demonstration would then be undefined.
-    n_runs = 1 + np.count_nonzero(inverse[1:] != inverse[:-1])
-    if n_runs != counts.size:
-        raise ValueError(
-            "The rows of each demonstration must be contiguous (sorted by "
-            f"demonstration, in time order): found {counts.size} groups split "
-            f"into {n_runs} runs of rows."
-        )
-    return inverse, starts, counts
+    return inverse.reshape(-1), starts, counts
 
 
 def _group_means(values, inverse, counts):
@@ -396,8 +383,8 @@ def _sum_of_distances(points, median):
 
     Parameters
     ----------
-    points : ndarray of shape (n_demos, n_points, n_outputs)
-    median : ndarray of shape (n_points, n_outputs)
+    points, median : ndarray
+        As for :func:`_weiszfeld_step`.
 
     Returns
     -------
@@ -416,12 +403,8 @@ def _newton_step(points, median, atol):
 
     Parameters
     ----------
-    points : ndarray of shape (n_demos, n_points, n_outputs)
-        Aligned demonstrations.
-    median : ndarray of shape (n_points, n_outputs)
-        Current iterate.
-    atol : float
-        Distance under which a point coincides with the iterate (left out).
+    points, median, atol
+        As for :func:`_weiszfeld_step` (the points within ``atol`` are left out).
 
     Returns
     -------
@@ -552,11 +535,8 @@ def demonstration_median(y, groups, *, max_iter=200, tol=1e-9):
 
     Parameters
     ----------
-    y : array-like of shape (n_samples, n_outputs) or (n_samples,)
-        H demonstrations of N samples each, stacked row by row.
-    groups : array-like of shape (n_samples,)
-        Demonstration label of every row; the rows of a demonstration are
-        contiguous and in time order.
+    y, groups : array-like
+        The demonstrations, as for :func:`demonstration_mean`.
     max_iter : int, default=200
         Maximum number of iterations.
     tol : float, default=1e-9

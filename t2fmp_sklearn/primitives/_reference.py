@@ -28,8 +28,9 @@ import numpy as np
 from .._fuzzy_math import standardization
 from ..fuzzy import RuleSet
 from ..fuzzy._consequents import curvature_design
+from ..utils import reference_inputs
 from ._rule_base import centre_spacing
-from ._via_points import reference_inputs, same_input_tolerance
+from ._via_points import same_input_tolerance
 
 # Points of the reference grid over the training range of a single input: at
 # least _N_GRID, and _GRID_PER_RULE per rule of the largest model.
@@ -113,13 +114,10 @@ def modulation_reference(rules, X, n_grid=None):
     mean, scale = standardization(X)
     n_inputs = X.shape[1]
     uniform = bool(n_inputs == 1 and np.ptp(X) > 0.0)
-    if uniform:
-        if n_grid is None:
-            n_grid = max(_N_GRID, _GRID_PER_RULE * stack.shape[1])
-        inputs = np.linspace(X.min(), X.max(), n_grid)[:, None]
-    else:
-        inputs = reference_inputs(X)
-    derivatives = stack.predict_derivatives(inputs, order=1 if uniform else 2)
+    if n_grid is None:
+        n_grid = max(_N_GRID, _GRID_PER_RULE * stack.shape[1]) if uniform else _N_GRID
+    inputs = reference_inputs(X, n_grid)
+    derivatives = rules.predict_derivatives(inputs, order=1 if uniform else 2)
     widths = np.array(
         [centre_spacing((m.centers[:, :n_inputs] - mean) / scale) for m in models]
     )
@@ -143,13 +141,13 @@ def modulation_reference(rules, X, n_grid=None):
         design=None,
         grams=None,
     )
-    return _with_learned_least_squares(reference, models, stack)
+    return _with_learned_least_squares(reference, models, rules)
 
 
-def _with_learned_least_squares(reference, models, stack):
+def _with_learned_least_squares(reference, models, rules):
     """The reference with ``B`` and ``BᵀB / n``, ``CᵀC / n`` of the learned rules."""
     inputs = reference.inputs
-    weights, _ = weights_and_outputs(stack, inputs)
+    _, weights, _ = weights_and_outputs(rules, inputs)
     design = design_rows(
         weights, standardised(reference, inputs), reference.centres, reference.real
     )
@@ -189,17 +187,13 @@ def anchor_diagonal(reference, models, K):
     return anchor.reshape(len(models), K)
 
 
-def weights_and_outputs(stack, points):
-    """``ω̄`` (n_models, n_rules_max, n_points) and the outputs (n_models, n_points).
-
-    The outputs of Eq. (18) as in :meth:`~t2fmp_sklearn.fuzzy.ModelStack.predict`,
-    from the same interval memberships as the weights.
-    """
-    _, bounds, totals = stack.intervals(points)
-    weights = bounds / totals  # (2, R, L, n), Eq. (18)
-    blended = np.matmul(stack.coef_t, weights)  # (2, R, p, n)
-    outputs = blended[:, :, 0] + np.einsum("brin,ni->brn", blended[:, :, 1:], points)
-    return 0.5 * (weights[0] + weights[1]), 0.5 * (outputs[0] + outputs[1])
+def weights_and_outputs(rules, points):
+    """The memberships of Eq. (15) (n_models, n_rules_max, n_points), ``ω̄`` (the
+    same shape: the mean of the lower and upper weights of Eq. (18)) and the
+    outputs (n_models, n_points), in one pass of the blend kernel
+    (:meth:`~t2fmp_sklearn.fuzzy.RuleSet.weights_and_outputs`)."""
+    mu, weights, outputs = rules.weights_and_outputs(points)
+    return mu, 0.5 * (weights[0] + weights[1]), outputs.T
 
 
 def design_rows(weights, z, centres, free):

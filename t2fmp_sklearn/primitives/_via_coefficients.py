@@ -23,7 +23,7 @@ Eq. (22) is under-determined (EQUATIONS.md, 11.2). The solutions (``via_coef``,
 
 import numpy as np
 
-from ..fuzzy import RuleSet
+from ..fuzzy import RuleSet, via_conditioning
 from ._reference import (
     anchor_diagonal,
     centred_to_data,
@@ -84,10 +84,13 @@ def _changes_of_learned_rules(
         ``{output: ndarray (n_rules, n_inputs + 1)}`` in data units, for the
         outputs whose via-points the learned rules meet without swinging beyond
         them; the others are left out.
+    memberships : dict
+        ``{output: ndarray (n_rules, n_via)}``: the type-1 memberships of Eq.
+        (15) at each output's via inputs (the band's conditioning).
     """
     fixed = [r for r, via in enumerate(via_sets) if via is not None]
     all_via = np.concatenate([via_sets[r][0] for r in fixed])
-    weights, outputs = weights_and_outputs(learned.stack, all_via)
+    mu, weights, outputs = weights_and_outputs(learned, all_via)
     counts = np.array([len(via_sets[r][1]) for r in fixed])
     V = counts.max()
     # Row of each output's k-th via-point among all via inputs (padded).
@@ -121,14 +124,25 @@ def _changes_of_learned_rules(
     swing = np.max(np.abs(reference.design[fixed] @ delta), axis=(1, 2))
     good = (missed <= _EXACT_RTOL * scale) & (swing <= _MAX_SWING * scale)
     n_inputs = reference.mean.size
-    changes = {}
+    changes, memberships = {}, {}
     for k, r in enumerate(fixed):
         if good[k]:
-            change = delta[k, :, 0].reshape(-1, n_inputs + 1)[: models[r].n_rules]
+            n_rules = models[r].n_rules
+            change = delta[k, :, 0].reshape(-1, n_inputs + 1)[:n_rules]
             changes[r] = centred_to_data(
                 change, models[r].centers[:, :n_inputs], reference.scale
             )
-    return changes
+            memberships[r] = mu[r, :n_rules][:, index[k, : counts[k]]]
+    return changes, memberships
+
+
+def _band_conditioning(model, memberships):
+    """``M`` of the band of ``model`` conditioned on its via-points, from the
+    memberships there (n_rules, n_via); None where the model has no calibrated
+    band (Eq. (19) as printed)."""
+    if model.band_coef is None:
+        return None
+    return via_conditioning(memberships)
 
 
 def modulate_models(
@@ -196,14 +210,16 @@ def modulate_models(
         if via_coef == "smooth":
             options["via_coef"] = "global"
         return with_via_rules(models, via_sets, options, reference, learned)
-    changes = _changes_of_learned_rules(
+    changes, memberships = _changes_of_learned_rules(
         models, via_sets, reference, learned, smoothing, cache
     )
     modulated = list(models)
     for r, change in changes.items():
         model = models[r]
         modulated[r] = model._replace(
-            lower_coef=model.lower_coef + change, upper_coef=model.upper_coef + change
+            lower_coef=model.lower_coef + change,
+            upper_coef=model.upper_coef + change,
+            band_conditioning=_band_conditioning(model, memberships[r]),
         )
     rest = [None if r in changes else via for r, via in enumerate(via_sets)]
     if all(via is None for via in rest):
@@ -282,11 +298,11 @@ def modulate_model(
     --------
     >>> import numpy as np
     >>> from t2fmp_sklearn import Type2FuzzyRegressor
-    >>> from t2fmp_sklearn.fuzzy import predict_model
-    >>> from t2fmp_sklearn.primitives import modulate_model
     >>> t = np.linspace(0, 1, 50)[:, None]
     >>> t2fmp = Type2FuzzyRegressor(4, membership_spread=0.05, random_state=0)
     >>> t2fmp = t2fmp.fit(t, np.sin(3 * t[:, 0]))
+    >>> from t2fmp_sklearn.fuzzy import predict_model
+    >>> from t2fmp_sklearn.primitives import modulate_model
     >>> model, nearest, replace = modulate_model(
     ...     t2fmp.models_[0], np.array([[0.5]]), np.array([2.0]), threshold=0.05)
     >>> predict_model(model, np.array([[0.5]])).round(12)

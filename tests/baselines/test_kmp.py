@@ -11,10 +11,11 @@ from sklearn.exceptions import NotFittedError
 from sklearn.model_selection import GridSearchCV, GroupKFold
 
 from t2fmp_sklearn.baselines import GMRRegressor, KMPRegressor, kmp_superpose
-from t2fmp_sklearn.baselines._kmp_math import data_scales, reference_inputs
+from t2fmp_sklearn.baselines._kmp_math import data_scales
 from t2fmp_sklearn.baselines._kmp_solver import EditedSystem
 from t2fmp_sklearn.datasets import make_letter_demos
 from t2fmp_sklearn.metrics import get_scorer
+from t2fmp_sklearn.utils import reference_inputs
 
 
 @pytest.fixture(scope="module")
@@ -78,7 +79,7 @@ def test_prediction_matches_naive_block_formulas(n_features):
     assert_allclose(mean, naive_mean, rtol=1e-9, atol=1e-12)
     naive_std = np.sqrt(np.diagonal(naive_cov, axis1=1, axis2=2))
     assert_allclose(std, naive_std, rtol=1e-7, atol=1e-10)
-    assert_allclose(kmp._predict_mean_cov(query)[1], naive_cov, atol=1e-10)
+    assert_allclose(kmp.predict_distribution(query)[1], naive_cov, atol=1e-10)
 
 
 def test_reference_is_the_gmr_of_the_demonstrations(letter, kmp):
@@ -154,8 +155,8 @@ def test_edited_system_equals_the_factorised_edited_matrix(removed, n_appended):
 
 def _refactorised(model):
     """A copy of ``model`` whose factors come from a full factorisation."""
-    return model._with_database(
-        (model.reference_inputs_, model.reference_means_, model.reference_covariances_)
+    return model.with_database(
+        model.reference_inputs_, model.reference_means_, model.reference_covariances_
     )
 
 
@@ -263,7 +264,7 @@ def test_bad_input_raises_clear_errors(letter, kmp):
         KMPRegressor(n_components=2).fit(bad, y)
     with pytest.raises(ValueError, match="features"):
         kmp.predict(np.hstack([X, X]))
-    with pytest.raises(ValueError, match="via_inputs has 2 features"):
+    with pytest.raises(ValueError, match=r"via_inputs must have shape \(n_points, 1\)"):
         kmp.modulate([[0.5, 1.0]], [[0.0, 0.0]])
     with pytest.raises(ValueError, match=r"via_outputs must have shape \(1, 2\)"):
         kmp.modulate([[0.5]], [[0.0, 0.0, 0.0]])
@@ -323,7 +324,7 @@ def test_superposition_fuses_gaussians_with_scaled_precisions(letter):
     fused = kmp_superpose([low, high], _first_half, grid)
     gammas = _first_half(grid)
     (mean_a, cov_a), (mean_b, cov_b) = (
-        est._predict_mean_cov(grid) for est in (low, high)
+        est.predict_distribution(grid) for est in (low, high)
     )
     for n in range(grid.shape[0]):
         # (Σ_u / γ_u)^-1 written out, skipping zero priorities.

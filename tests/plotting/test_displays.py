@@ -152,8 +152,12 @@ def test_velocity_profile_is_the_norm_of_the_analytic_derivatives(letter):
     assert [len(ax.get_lines()) for ax in display.ax_] == [2, 2]
     speed_only = VelocityProfileDisplay.from_estimator(model, t, kind="speed")
     assert speed_only.ax_.get_ylabel() == "speed"
+    # An estimator without analytic derivatives is refused by name.
+    from sklearn.linear_model import LinearRegression
+
+    linear = LinearRegression().fit(t, model.predict(t))
     with pytest.raises(TypeError, match="predict_derivatives"):
-        VelocityProfileDisplay.from_estimator(FMPEC(), t)
+        VelocityProfileDisplay.from_estimator(linear, t)
 
 
 def test_units_of_labels_and_derivatives():
