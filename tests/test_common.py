@@ -26,6 +26,7 @@ _INSTANCE_PARAMS = {
     "QuaternionTangentSpace": {"quaternion_columns": [0, 1, 2, 3]},
     "ProMPRegressor": {"n_weights_per_dim": 5, "n_iter": 50},
     "DMPRegressor": {"n_weights_per_dim": 5},
+    "HSMMRegressor": {"n_states": 2},
     "TrajectoryModulator": {
         "estimator": Type2FuzzyRegressor(n_clusters=2, random_state=0)
     },
@@ -112,10 +113,10 @@ _EXPECTED_FAILED_CHECKS = {
 }
 
 
-# ProMP and DMP learn time-indexed demonstrations: X is one time column, and a
-# fit on several columns is refused with a ValueError. These checks fit on
+# ProMP, DMP and HSMM learn time-indexed demonstrations: X is one time column,
+# and a fit on several columns is refused with a ValueError. These checks fit on
 # several columns; the conventions they test are tested on time inputs in
-# tests/baselines/test_movement_primitives.py.
+# tests/baselines/test_movement_primitives.py and test_hsmm.py.
 _ONE_TIME_COLUMN_CHECKS = (
     "check_dict_unchanged",
     "check_dont_overwrite_parameters",
@@ -144,10 +145,14 @@ _ONE_TIME_COLUMN_CHECKS = (
     "check_regressors_train",
     "check_supervised_y_2d",
 )
-for _name in ("ProMPRegressor", "DMPRegressor"):
+for _name in ("ProMPRegressor", "DMPRegressor", "HSMMRegressor"):
     _EXPECTED_FAILED_CHECKS[_name] = dict.fromkeys(
         _ONE_TIME_COLUMN_CHECKS, "fits on several X columns; X must be time alone"
     )
+# HSMM reports its EM iterations (n_iter_), which this check fits on iris.
+_EXPECTED_FAILED_CHECKS["HSMMRegressor"]["check_non_transformer_estimators_n_iter"] = (
+    "fits on several X columns; X must be time alone"
+)
 
 
 def public_estimators():
