@@ -436,13 +436,16 @@ class HSMMRegressor(BaselineRegressor):
         gaps = int(np.sum(lengths - 1))
         self.start_time_ = float(starts.mean())
         self.time_step_ = float(span / gaps) if span > 0 and gaps > 0 else 1.0
-        last = max((t[-1] - self.start_time_) / self.time_step_ for t, _ in demos)
-        margin = int(np.ceil(_WINDOW_SIGMAS * self.activation_smoothing)) + 2
-        n_steps = max(int(np.ceil(last)), 0) + 1 + margin
         _, posteriors = self.hmm_.score_samples(self._standardise(data), lengths)
         self.duration_means_, self.duration_stds_ = duration_model(
             posteriors, lengths, self.min_duration_std
         )
+        # Steps through the longest demonstration and until the chain has all
+        # but surely reached its last state, then the smoothing window.
+        last = max((t[-1] - self.start_time_) / self.time_step_ for t, _ in demos)
+        chain = np.sum(self.duration_means_ + _DURATION_SIGMAS * self.duration_stds_)
+        margin = int(np.ceil(_WINDOW_SIGMAS * self.activation_smoothing)) + 2
+        n_steps = int(np.ceil(max(last, chain, 0.0))) + 1 + margin
         self.activations_ = duration_forward(
             self.hmm_.startprob_,
             semi_markov_transitions(self.hmm_.transmat_),
@@ -530,8 +533,14 @@ class HSMMRegressor(BaselineRegressor):
         (activation,), state_means = self._state_terms(X, 0)
         mean = np.einsum("nk,nko->no", activation, state_means)
         within = np.diagonal(self.conditional_.covariances, axis1=1, axis2=2)
-        spread = np.einsum("nk,nko->no", activation, (state_means - mean[:, None]) ** 2)
-        return mean, np.sqrt(activation @ within + spread)
+        # Σ_k h_k (σ_k² + (m_k − m)²), scaled by the largest spread of an active
+        # state before squaring: far outside the demonstrated times the squares
+        # would overflow.
+        spread = state_means - mean[:, None]
+        spread = np.where(activation[:, :, None] > 0.0, spread, 0.0)
+        scale = np.maximum(np.abs(spread).max(axis=1), np.sqrt(within.max(axis=0)))
+        terms = (np.sqrt(within) / scale[:, None]) ** 2 + (spread / scale[:, None]) ** 2
+        return mean, scale * np.sqrt(np.einsum("nk,nko->no", activation, terms))
 
     def _derivatives(self, X, order):
         """``m``, ``dm/dt = Σ_k h_k' m_k + h_k R_k`` and
