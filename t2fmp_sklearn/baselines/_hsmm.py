@@ -475,6 +475,9 @@ class HSMMRegressor(BaselineRegressor):
             means_weight=prior_weight,
             covars_prior=prior_weight * np.eye(n_dims),
             covars_weight=n_dims + prior_weight,
+            # A pseudo-count on the allowed transitions, so that a state no
+            # demonstration reaches keeps a valid row.
+            transmat_prior=1.0 + prior_weight,
             n_iter=self.max_iter,
             tol=self.tol * n_samples,
             params="tmc",
