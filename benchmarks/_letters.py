@@ -4,7 +4,7 @@ Data: the PbDlib 2Dletters demonstrations when the shared data folder holds them
 (``<data>/2Dletters/<L>.mat``, 200 points, dt = 0.01), else the project's embedded
 letter generator with the same layout. Methods: the T2FMP and its type-1 version in
 the measured-better default configuration and in the paper's printed one, beside the
-GMR, KMP and ``gmr``-package baselines, all built by :data:`METHODS`.
+GMR, KMP, HSMM and ``gmr``-package baselines, all built by :data:`METHODS`.
 
 :func:`evaluate` fits one method over several seeds and returns the median fit time
 Tc and the mean (and standard deviation over seeds) of Et and St of the reproduced
@@ -27,6 +27,7 @@ from t2fmp_sklearn import Type2FuzzyRegressor
 from t2fmp_sklearn.baselines import (
     DMPRegressor,
     GMRRegressor,
+    HSMMRegressor,
     KMPRegressor,
     ProMPRegressor,
 )
@@ -221,6 +222,7 @@ def _fuzzy(paper=False, type1=False):
 
 #: Method name -> factory ``(n_components, seed) -> estimator``.
 METHODS = {
+    "HSMM": lambda n, seed: HSMMRegressor(n),
     "GMR": lambda n, seed: GMRRegressor(n, random_state=seed),
     "gmr package": _gmr_package,
     "KMP": lambda n, seed: KMPRegressor(n, random_state=seed),
@@ -238,7 +240,11 @@ METHODS_NOTE = (
     "k-means init); `gmr package` = `gmr.sklearn.GaussianMixtureRegressor` "
     "(init_params='kmeans++'); `KMP` = `KMPRegressor` (GMR reference, defaults "
     "relative to the data: gamma = 20/Var(t), lambda = 0.2/Var(y), about 60 and "
-    "0.01 on the letters); `ProMP` = `ProMPRegressor()` (movement_primitives, 20 "
+    "0.01 on the letters); `HSMM` = `HSMMRegressor` (hmmlearn's EM of a "
+    "left-to-right Gaussian HMM over [t, y], full covariances, a Gaussian duration "
+    "per state from its occupancy, reproduced by the duration-only forward "
+    "variable; deterministic, so its seeds differ only in time); `ProMP` = "
+    "`ProMPRegressor()` (movement_primitives, 20 "
     "basis functions per output; its number of weights is not the number of "
     "components); `DMP` = `DMPRegressor()` (movement_primitives, 50 weights per "
     "output, fitted to the mean demonstration); `T2FMP` = "
@@ -259,6 +265,7 @@ METHODS_NOTE = (
 _TAKE_GROUPS = (
     Type2FuzzyRegressor,
     GMRRegressor,
+    HSMMRegressor,
     KMPRegressor,
     ProMPRegressor,
     DMPRegressor,
@@ -275,7 +282,12 @@ def _fit(model, demos):
 def _predict(model, X):
     """Reproduction and its standard deviation (None when the method has none)."""
     if isinstance(
-        model, Type2FuzzyRegressor | GMRRegressor | KMPRegressor | ProMPRegressor
+        model,
+        Type2FuzzyRegressor
+        | GMRRegressor
+        | KMPRegressor
+        | ProMPRegressor
+        | HSMMRegressor,
     ):
         return model.predict(X, return_std=True)
     return model.predict(X), None
@@ -436,7 +448,9 @@ def executed_smoothness(predict, query):
 
 def _iterations(model):
     """Iteration count of a fitted model: G-K per output, or EM."""
-    if isinstance(model, KMPRegressor | GMRRegressor | Type2FuzzyRegressor):
+    if isinstance(
+        model, KMPRegressor | GMRRegressor | Type2FuzzyRegressor | HSMMRegressor
+    ):
         return np.asarray(model.n_iter_).tolist()
     return None
 
@@ -530,6 +544,7 @@ def sweep(parameter, values, case, method_names, seeds, *, own_inputs=False):
 
 #: Methods of the comparisons of Tables IV and V, in table order.
 COMPARED = [
+    "HSMM",
     "GMR",
     "gmr package",
     "KMP",
@@ -543,7 +558,7 @@ COMPARED = [
 
 #: Row of the paper whose figures stand beside each of our rows.
 PAPER_ROW = {
-    "HSMM (not implemented)": "HSMM",
+    "HSMM": "HSMM",
     "GMR": "GMR",
     "KMP": "KMP",
     "Type-1": "Type-1",
@@ -618,7 +633,7 @@ def compare_methods(demos, n_components, seeds, *, reference=None):
     reproductions : dict
         Method name -> (trajectory, std or None) of the first seed.
     """
-    rows, reproductions = {"HSMM (not implemented)": {}}, {}
+    rows, reproductions = {}, {}
     for name in COMPARED:
         evaluation = evaluate(
             METHODS[name], n_components, demos, seeds, reference=reference
@@ -683,7 +698,7 @@ def run_comparison(args, *, name, title, paper, noise_std=None, figure):
         data_notes[(source, letter)] = demos.source
         sections.append((source, letter, n_components, demos.n_demos, table))
         if source == sources[0] and n_components == 8:
-            shown = ["GMR", "KMP", "Type-1", "T2FMP", "T2FMP (paper-exact)"]
+            shown = ["HSMM", "GMR", "KMP", "Type-1", "T2FMP", "T2FMP (paper-exact)"]
             figure_rows.append(
                 (f"{letter} ({source})", demos, {m: reproductions[m] for m in shown})
             )
@@ -713,8 +728,8 @@ def run_comparison(args, *, name, title, paper, noise_std=None, figure):
             "`St/St(GMR)` by GMRRegressor's, all of the same section (same data, "
             "same number of components); the paper's ratios are computed from its "
             "own figures. The paper's T2FMP and Type-1 figures stand beside both of "
-            "our configurations of each. HSMM (the paper's first row) is not "
-            "implemented: only its paper figures are given. `pointwise mean` and "
+            "our configurations of each. HSMM (the paper's first row) is measured: "
+            "its states are the components. `pointwise mean` and "
             "`pointwise geometric median (Et floor)` are the mean and the geometric "
             "median of the demonstrations at every time step (their Tc is the time "
             "to compute them); no trajectory has a lower Et than the geometric "

@@ -12,6 +12,7 @@ are given beside the chosen values, and beside the same of the method's defaults
 Grids (each of 6 settings):
 
 - GMR: ``n_components`` in 4 ... 16;
+- HSMM: ``n_states`` in 4 ... 16;
 - KMP: ``n_components`` in {8, 12} x ``gamma`` in {"scale", 6 (the KMP authors'),
   240};
 - ProMP: ``n_weights_per_dim`` in 10 ... 50;
@@ -32,6 +33,7 @@ from t2fmp_sklearn import Type2FuzzyRegressor
 from t2fmp_sklearn.baselines import (
     DMPRegressor,
     GMRRegressor,
+    HSMMRegressor,
     KMPRegressor,
     ProMPRegressor,
 )
@@ -49,6 +51,10 @@ def searches(seed):
         "GMR": (
             GMRRegressor(random_state=seed),
             [{"n_components": n} for n in sizes],
+        ),
+        "HSMM": (
+            HSMMRegressor(),
+            [{"n_states": n} for n in sizes],
         ),
         "KMP": (
             KMPRegressor(random_state=seed),

@@ -1,9 +1,9 @@
 """Table IV of the paper: trajectory reproduction of letters A and G by every method.
 
-GMR (``GMRRegressor`` and the ``gmr`` package), KMP, the type-1 fuzzy model and the
-T2FMP (default and paper-exact configurations) learn letter A (H = 10) and G (H = 12)
-from clean demonstrations with 8 and 16 components, each over several seeds; the
-pointwise mean and geometric median of the demonstrations give the reference rows.
+HSMM, GMR (``GMRRegressor`` and the ``gmr`` package), KMP, the type-1 fuzzy model and
+the T2FMP (default and paper-exact configurations) learn letter A (H = 10) and G
+(H = 12) from clean demonstrations with 8 and 16 components, each over several seeds;
+the pointwise mean and geometric median of the demonstrations give the reference rows.
 Writes ``table_4_methods.md``/``.csv`` and, with matplotlib, the reproductions with
 their bands as in Fig. 6 (``table_4_methods_fig6.png``).
 """
@@ -34,7 +34,7 @@ def main(args):
     run_comparison(
         args,
         name="table_4_methods",
-        title="Table IV: reproduction of A and G by GMR, KMP, Type-1 and T2FMP",
+        title="Table IV: reproduction of A and G by HSMM, GMR, KMP, Type-1 and T2FMP",
         paper=PAPER,
         figure="table_4_methods_fig6",
     )

@@ -2,10 +2,10 @@
 
 Letters A (H = 10) and G (H = 12), every demonstration resampled to N points in
 {200, 400, 1000, 2000} along time with a cubic spline (same time span, so the time
-step shrinks). Tc of GMR, KMP, the T2FMP (default and paper-exact) and its type-1
-version, with the ratios to the T2FMP and the growth of each Tc from N = 200. KMP
-solves an (N·O)-square system: its cost grows as N³ once the factorisation
-dominates; the fuzzy models and GMR grow about linearly in N.
+step shrinks). Tc of HSMM, GMR, KMP, the T2FMP (default and paper-exact) and its
+type-1 version, with the ratios to the T2FMP (and HSMM's to GMR) and the growth of
+each Tc from N = 200. KMP solves an (N·O)-square system: its cost grows as N³ once
+the factorisation dominates; the fuzzy models and GMR grow about linearly in N.
 """
 
 import time
@@ -27,7 +27,7 @@ from _letters import (
 )
 
 N_POINTS = [200, 400, 1000, 2000]
-METHOD_NAMES = ["GMR", "KMP", "T2FMP", "T2FMP (paper-exact)", "Type-1"]
+METHOD_NAMES = ["HSMM", "GMR", "KMP", "T2FMP", "T2FMP (paper-exact)", "Type-1"]
 # Table VI of the paper, seconds: N -> (HSMM, GMR, KMP, T2FMP).
 PAPER = {
     "A": [
@@ -81,6 +81,8 @@ def paper_table(letter, index):
             "T2FMP [s]": t2fmp,
             "KMP/T2FMP": kmp / t2fmp,
             "GMR/T2FMP": gmr / t2fmp,
+            "HSMM/GMR": hsmm / gmr,
+            "HSMM growth": hsmm / hsmm[0],
             "KMP growth": kmp / kmp[0],
             "T2FMP growth": t2fmp / t2fmp[0],
         }
@@ -103,7 +105,7 @@ def main(args):
         rows = []
         for n in progress(n_points, f"N ({letter})"):
             demos = resample(base, n)
-            row = {"N": n, "HSMM [s]": np.nan}
+            row = {"N": n}
             for name in METHOD_NAMES:
                 tc, n_runs, model = fit_time(
                     METHODS[name], demos, args.seed, max_repeat
@@ -114,11 +116,15 @@ def main(args):
                     row["T2FMP G-K iterations"] = str(
                         np.asarray(model.n_iter_).tolist()
                     )
+                if name == "HSMM":
+                    row["HSMM EM iterations"] = model.n_iter_
             rows.append(row)
         table = pd.DataFrame(rows).set_index("N")
-        t2fmp, kmp = table["T2FMP [s]"], table["KMP [s]"]
+        t2fmp, kmp, hsmm = table["T2FMP [s]"], table["KMP [s]"], table["HSMM [s]"]
         table["KMP/T2FMP"] = kmp / t2fmp
         table["GMR/T2FMP"] = table["GMR [s]"] / t2fmp
+        table["HSMM/GMR"] = hsmm / table["GMR [s]"]
+        table["HSMM growth"] = hsmm / hsmm.iloc[0]
         table["KMP growth"] = kmp / kmp.iloc[0]
         table["T2FMP growth"] = t2fmp / t2fmp.iloc[0]
         # Times and ratios first, then the bookkeeping columns.
@@ -127,13 +133,15 @@ def main(args):
         # Local exponent of Tc ∝ N^p between the two longest lengths.
         ratio = n_points[-1] / n_points[-2]
         exponents.append(
-            f"{letter}: KMP {growth_exponent(*kmp.iloc[-2:], ratio):.2f}, "
+            f"{letter}: HSMM {growth_exponent(*hsmm.iloc[-2:], ratio):.2f}, "
+            f"KMP {growth_exponent(*kmp.iloc[-2:], ratio):.2f}, "
             f"T2FMP {growth_exponent(*t2fmp.iloc[-2:], ratio):.2f}"
         )
         writer_sections.append((letter, base.n_demos, table))
-    paper_exponents = ", ".join(
-        f"{letter}: KMP {growth_exponent(PAPER[letter][2][2], PAPER[letter][3][2]):.2f}"
-        for letter in LETTERS_IV
+    paper_exponents = "; ".join(
+        f"{letter}: HSMM {growth_exponent(longer[0], longest[0]):.2f}, "
+        f"KMP {growth_exponent(longer[2], longest[2]):.2f}"
+        for letter, (*_, longer, longest) in PAPER.items()
     )
     writer = ResultsWriter.from_args(
         args,
@@ -146,12 +154,14 @@ def main(args):
             f"seed {args.seed}. `<method> [s]`: median fit time over `<method> runs` "
             f"fits (after the first, repeats while they fit in {TIME_PER_CELL:g} s, "
             f"at most {max_repeat}). `KMP/T2FMP`, `GMR/T2FMP`: Tc ratios to our "
-            "default T2FMP; `growth`: Tc divided by Tc at the shortest N. KMP uses "
+            "default T2FMP, `HSMM/GMR` to GMRRegressor's; `growth`: Tc divided by "
+            "Tc at the shortest N; `HSMM EM iterations`: of its last fit. KMP uses "
             "every distinct time as a reference input (N of them), so it factorises "
             "two (2N)-square matrices. Exponent p of Tc ∝ N^p between the two "
             f"longest lengths: {'; '.join(exponents)} (paper: {paper_exponents}). "
-            "HSMM is not implemented: its column holds only the paper's figures. "
-            "The paper's T2FMP figures stand beside our default T2FMP.\n\n"
+            "HSMM = `HSMMRegressor(8)`, whose EM (hmmlearn) and forward variable "
+            "run over every sample. The paper's T2FMP figures stand beside our "
+            "default T2FMP.\n\n"
             f"{METHODS_NOTE}\n\n{threads_note()}"
         ),
     )
