@@ -286,7 +286,7 @@ class HSMMRegressor(BaselineRegressor):
     demonstration; then an explicit Gaussian duration per state, in samples,
     from its occupancy in every demonstration [1]_, [2]_. ``predict`` runs
     the HSMM forward variable over the duration model alone (no observation,
-    the residual-duration recursion of [4]_), which gives the activation
+    the residual-duration recursion of [3]_), which gives the activation
     ``h_k`` of every state at every step, and returns the activation-weighted
     conditional mean ``m(t) = Σ_k h_k m_k(t)`` with
     ``m_k(t) = μ_k^ξ + Σ_k^ξt (Σ_k^tt)^-1 (t − μ_k^t)``, as GMR does with its
@@ -382,7 +382,7 @@ class HSMMRegressor(BaselineRegressor):
        IEEE/RSJ IROS, 2011.
     .. [2] S. Calinon, "A tutorial on task-parameterized movement learning and
        retrieval", Intelligent Service Robotics 9(1), 1-29, 2016.
-    .. [4] S.-Z. Yu, H. Kobayashi, "An efficient forward-backward algorithm
+    .. [3] S.-Z. Yu, H. Kobayashi, "An efficient forward-backward algorithm
        for an explicit-duration hidden Markov model", IEEE Signal Processing
        Letters 10(1), 11-14, 2003.
 
