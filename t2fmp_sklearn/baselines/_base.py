@@ -9,9 +9,9 @@ estimator states only its own mathematics.
 
 import numpy as np
 from sklearn.base import BaseEstimator, RegressorMixin
-from sklearn.utils.validation import check_array, check_is_fitted, validate_data
+from sklearn.utils.validation import check_is_fitted, validate_data
 
-from ..utils import _fit_context, check_groups, check_order
+from ..utils import _fit_context, check_groups, check_order, check_via_points
 
 
 class BaselineRegressor(RegressorMixin, BaseEstimator):
@@ -61,7 +61,7 @@ class BaselineRegressor(RegressorMixin, BaseEstimator):
         groups = check_groups(groups, X.shape[0])
         Y = y.reshape(y.shape[0], -1)
         self.n_outputs_ = Y.shape[1]
-        self._y_is_1d = y.ndim == 1
+        self.output_ndim_ = 1 if y.ndim == 1 else 2
         return X, Y, groups
 
     def _validate_query(self, X):
@@ -113,44 +113,47 @@ class BaselineRegressor(RegressorMixin, BaseEstimator):
         X = self._validate_query(X)
         return self._derivatives(X, check_order(order))
 
-    def _check_via_arrays(self, via_inputs, via_outputs):
-        """Validated via-point inputs (n_via, n_features) and outputs (n_via, O).
+    def predict_distribution(self, X):
+        """The mean and the full covariance of the outputs at ``X``.
 
-        NaN is allowed in ``via_outputs`` (a free output) but not in a whole
-        row; a 1-D ``via_outputs`` is accepted for a single output.
+        For the methods with a Gaussian predictive distribution (GMR, KMP): the
+        reference database of KMP, the fusion of KMP superpositions.
+
+        Parameters
+        ----------
+        X : array-like of shape (n_samples, n_features)
+
+        Returns
+        -------
+        mean : ndarray of shape (n_samples, n_outputs)
+        covariance : ndarray of shape (n_samples, n_outputs, n_outputs)
         """
-        via_inputs = check_array(via_inputs, dtype=np.float64, input_name="via_inputs")
-        if via_inputs.shape[1] != self.n_features_in_:
-            raise ValueError(
-                f"via_inputs has {via_inputs.shape[1]} features, but "
-                f"{type(self).__name__} was fitted with {self.n_features_in_}."
-            )
-        n_via, n_outputs = via_inputs.shape[0], self.n_outputs_
-        via_outputs = check_array(
-            via_outputs,
-            dtype=np.float64,
-            ensure_2d=False,
-            ensure_all_finite="allow-nan",
-            input_name="via_outputs",
+        X = self._validate_query(X)
+        return self._predict_mean_cov(X)
+
+    def _predict_mean_cov(self, X):
+        raise TypeError(
+            f"{type(self).__name__} has no full predictive covariance "
+            "(predict_distribution)."
         )
-        if via_outputs.ndim == 1 and n_outputs == 1:
-            via_outputs = via_outputs[:, np.newaxis]
-        if via_outputs.shape != (n_via, n_outputs):
-            raise ValueError(
-                f"via_outputs must have shape ({n_via}, {n_outputs}) (one row per "
-                f"via-input, one column per output), got {via_outputs.shape}."
-            )
-        unconstrained = np.flatnonzero(np.all(np.isnan(via_outputs), axis=1))
-        if unconstrained.size:
-            raise ValueError(
-                f"via-point(s) {unconstrained.tolist()} have no desired output "
-                "(all NaN)."
-            )
-        return via_inputs, via_outputs
+
+    def _check_via_arrays(self, via_inputs, via_outputs):
+        """Validated via-point inputs (n_via, n_features) and outputs (n_via, O):
+        :func:`~t2fmp_sklearn.utils.check_via_points`, every via-point asking at
+        least one output."""
+        if via_inputs is None or via_outputs is None:
+            raise ValueError("via_inputs and via_outputs must both be given.")
+        return check_via_points(
+            via_inputs,
+            via_outputs,
+            self.n_features_in_,
+            self.n_outputs_,
+            require_output=True,
+        )
 
     def _format(self, values):
         """Drop the output axis when ``y`` was 1-D in fit."""
-        return values[:, 0] if self._y_is_1d else values
+        return values[:, 0] if self.output_ndim_ == 1 else values
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()

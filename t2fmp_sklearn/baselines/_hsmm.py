@@ -50,7 +50,7 @@ from sklearn.utils import gen_batches
 
 from ..utils import Interval
 from ._base import BaselineRegressor
-from ._gmr import condition_gaussians
+from ._gmr_math import condition_gaussians
 from ._movement_primitives import _demonstrations, _time_column
 
 #: How the optional dependency is installed, for the error that names it.

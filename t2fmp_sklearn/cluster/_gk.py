@@ -47,6 +47,7 @@ from .._fuzzy_math import (
     cluster_memberships,
     fast_power,
     fuzzy_covariances,
+    log_gain,
     moments_to_covariances,
     norm_factors_from_eigen,
     norm_inducing_matrices,
@@ -62,7 +63,7 @@ from ..utils import (
     StrOptions,
     _check_sample_weight,
     _fit_context,
-    check_positive_weights,
+    check_clustering_samples,
     single_blas_thread,
 )
 
@@ -308,7 +309,7 @@ def _in_data_units(state, mean, scale):
     ``F = S F_z S`` and ``A = det(S)^(2/d) S^-1 A_z S^-1``, so that Eq. (6) holds for
     the reported matrices; distances scale by ``det(S)^(2/d)``.
     """
-    unit_gain = np.exp(2.0 * np.mean(np.log(scale)))
+    unit_gain = np.exp(log_gain(scale))
     return (
         mean + state.centers * scale,
         state.covariances * np.outer(scale, scale),
@@ -317,7 +318,7 @@ def _in_data_units(state, mean, scale):
     )
 
 
-def _partition(X, config, sample_weight, random_state):
+def _partition(X, config, sample_weight, random_state, standardised=False):
     """:func:`gustafson_kessel` of ``X`` with the parameters of ``config``.
 
     Parameters
@@ -327,22 +328,28 @@ def _partition(X, config, sample_weight, random_state):
         The parameters (not validated here).
     sample_weight : ndarray of shape (n_samples,) or None
     random_state : int, RandomState instance or None
+    standardised : bool, default=False
+        ``X`` is already in standardised units (the caller's), where the
+        optimisation runs as it is and the result stays.
 
     Returns
     -------
     result : GKResult
     """
     random_state = check_random_state(random_state)
-    mean, scale = standardization(X, sample_weight)
-    check_representable(scale, "X")
-    Z = (X - mean) / scale
+    if standardised:
+        Z = X
+    else:
+        mean, scale = standardization(X, sample_weight)
+        check_representable(scale, "X")
+        Z = (X - mean) / scale
     ctx = _standard_context(Z, config, sample_weight)
     init, n_init = config.init, config.n_init
     if not isinstance(init, str):
         init = np.asarray(init, dtype=float)
         if not np.all(np.isfinite(init)):
             raise ValueError("init centres must be finite.")
-        init, n_init = (init - mean) / scale, 1
+        init, n_init = (init if standardised else (init - mean) / scale), 1
     best = None
     with single_blas_thread():
         for _ in range(n_init):
@@ -360,7 +367,13 @@ def _partition(X, config, sample_weight, random_state):
     # time input) makes the result independent of the seeding's cluster order.
     order = np.lexsort(state.centers.T[::-1])
     state = _State(*(field[order] for field in state[:4]), state.objective)
-    centers, covariances, norm_matrices, objective = _in_data_units(state, mean, scale)
+    if standardised:
+        centers, covariances, norm_matrices = state[:3]
+        objective = state.objective
+    else:
+        centers, covariances, norm_matrices, objective = _in_data_units(
+            state, mean, scale
+        )
     return GKResult(
         centers=centers,
         covariances=covariances,
@@ -413,8 +426,7 @@ def gustafson_kessel(
     >>> result.memberships.sum(axis=1)[:3], result.converged
     (array([1., 1., 1.]), True)
     """
-    config = GKClustering(n_clusters, **params)
-    config._validate_params()
+    config = GKClustering(n_clusters, **params).configured(n_clusters)
     return _partition(X, config, sample_weight, random_state)
 
 
@@ -582,17 +594,9 @@ class GKClustering(
             The fitted estimator.
         """
         X = validate_data(self, X, dtype=np.float64)
-        if X.shape[0] < self.n_clusters:
-            raise ValueError(
-                f"n_samples={X.shape[0]} should be >= n_clusters={self.n_clusters}."
-            )
-        if sample_weight is not None:
-            sample_weight = _check_sample_weight(
-                sample_weight, X, ensure_non_negative=True
-            )
-            check_positive_weights(sample_weight, self.n_clusters)
-        self._check_init(X.shape[1])
-        result = self._cluster(X, sample_weight, self.random_state)
+        sample_weight = check_clustering_samples(X, sample_weight, self.n_clusters)
+        self.check_init(X.shape[1])
+        result = self.partition(X, sample_weight, self.random_state)
         self.cluster_centers_ = result.centers
         self.covariances_ = result.covariances
         self.norm_matrices_ = result.norm_matrices
@@ -604,13 +608,14 @@ class GKClustering(
         self._n_features_out = self.n_clusters
         return self
 
-    def _configured(self, n_clusters):
-        """A validated copy of this configuration with ``n_clusters`` clusters.
+    def configured(self, n_clusters):
+        """A copy of this configuration, validated, with ``n_clusters`` clusters.
 
         For the estimators that take a GKClustering as their ``clusterer``
-        parameter: the number of clusters is theirs (their main parameter), the
-        rest of the configuration is validated here once, and the copy runs on
-        their data with :meth:`_cluster`. The parameter itself is not changed.
+        parameter (their sub-estimator): the number of clusters is theirs (their
+        main parameter, which they validate), the rest of the configuration is
+        validated here once, and the copy runs on their data with
+        :meth:`partition`. This estimator is not changed.
 
         Parameters
         ----------
@@ -621,11 +626,10 @@ class GKClustering(
         clusterer : GKClustering
             Unfitted.
         """
-        clusterer = clone(self).set_params(n_clusters=n_clusters)
-        clusterer._validate_params()
-        return clusterer
+        self._validate_params()
+        return clone(self).set_params(n_clusters=n_clusters)
 
-    def _check_init(self, n_features):
+    def check_init(self, n_features):
         """Raise a ValueError if given initial centres do not fit the data."""
         if isinstance(self.init, str):
             return
@@ -636,7 +640,15 @@ class GKClustering(
                 f"got {shape}."
             )
 
-    def _cluster(self, X, sample_weight=None, random_state=None, *, subject=None):
+    def partition(
+        self,
+        X,
+        sample_weight=None,
+        random_state=None,
+        *,
+        subject=None,
+        standardised=False,
+    ):
         """The G-K partition of validated data with this configuration.
 
         Runs the alternating optimisation with every parameter of this estimator
@@ -655,12 +667,18 @@ class GKClustering(
         subject : str, default=None
             What the clustering is for, named in the warning (``"output 1 of
             Type2FuzzyRegressor"``); None for this estimator's own fit.
+        standardised : bool, default=False
+            ``X`` is already standardised by the caller (the fuzzy regressor
+            standardises its data once, for every step of the identification):
+            the optimisation runs on it as it is and the partition is returned
+            in its units. Otherwise ``X`` is standardised here and the partition
+            returned in the units of ``X``.
 
         Returns
         -------
         result : GKResult
         """
-        result = _partition(X, self, sample_weight, random_state)
+        result = _partition(X, self, sample_weight, random_state, standardised)
         if not result.converged:
             what = "GKClustering" if subject is None else f"The clustering of {subject}"
             warnings.warn(
@@ -688,7 +706,7 @@ class GKClustering(
         Parameters
         ----------
         X : array-like of shape (n_samples, n_features)
-            Points.
+            Points, in the units of the training data.
 
         Returns
         -------
@@ -704,12 +722,8 @@ class GKClustering(
 
         Parameters
         ----------
-        X : array-like of shape (n_samples, n_features)
-            Training data.
-        y : Ignored
-            Not used, present for API consistency.
-        sample_weight : array-like of shape (n_samples,), default=None
-            Non-negative sample weights.
+        X, y, sample_weight
+            As for :meth:`fit`.
 
         Returns
         -------
@@ -724,7 +738,7 @@ class GKClustering(
         Parameters
         ----------
         X : array-like of shape (n_samples, n_features)
-            Points.
+            Points, as for :meth:`transform`.
 
         Returns
         -------
@@ -741,11 +755,11 @@ class GKClustering(
         Parameters
         ----------
         X : array-like of shape (n_samples, n_features)
-            Points.
-        y : Ignored
-            Not used, present for API consistency.
+            Points at which the objective is taken.
+        y : None
+            Ignored (the scikit-learn signature).
         sample_weight : array-like of shape (n_samples,), default=None
-            Non-negative sample weights.
+            The weights ``w_k`` of the points, non-negative.
 
         Returns
         -------

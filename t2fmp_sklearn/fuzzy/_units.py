@@ -14,7 +14,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._fuzzy_math import check_representable, standardization
+from .._fuzzy_math import check_representable, log_gain, standardization
 
 
 class DataUnits(NamedTuple):
@@ -39,7 +39,9 @@ def data_units(X, Y):
     Parameters
     ----------
     X : ndarray of shape (n_samples, n_inputs)
+        Training inputs.
     Y : ndarray of shape (n_samples, n_outputs)
+        Training outputs, each standardised on its own.
 
     Returns
     -------
@@ -70,11 +72,6 @@ def input_transform(mean, scale):
     T[0, 1:] = -mean / scale
     T[1:, 1:] = np.diag(1.0 / scale)
     return T
-
-
-def _log_gain(scale):
-    """``log det(S)^(2/d)`` of the diagonal ``S = diag(scale)``, overflow-free."""
-    return 2.0 * float(np.mean(np.log(scale)))
 
 
 def coefficients_to_data_units(coef, units):
@@ -124,20 +121,20 @@ def to_data_units(model, units, antecedent):
     shift = np.append(units.x_mean, units.y_mean)
     scale = np.append(units.x_scale, units.y_scale)
     outer = np.outer(scale, scale)
-    joint = _log_gain(scale)
-    inputs = joint if antecedent == "paper" else _log_gain(units.x_scale)
+    joint = log_gain(scale)
+    inputs = joint if antecedent == "paper" else log_gain(units.x_scale)
     with np.errstate(over="ignore", under="ignore"):
         mapped = model._replace(
             centers=shift + model.centers * scale,
             covariances=model.covariances * outer,
             norm_matrices=model.norm_matrices * (np.exp(joint) / outer),
-            input_norms=model.input_norms
-            * (np.exp(inputs) / outer[:-1, :-1]),
+            input_norms=model.input_norms * (np.exp(inputs) / outer[:-1, :-1]),
             softening=None
             if model.softening is None
             else model.softening * np.exp(inputs),
             lower_coef=coefficients_to_data_units(model.lower_coef, units),
             upper_coef=coefficients_to_data_units(model.upper_coef, units),
+            band_coef=band_to_units(model.band_coef, units.y_scale**2, units.x_scale),
         )
     arrays = [np.asarray(v) for v in mapped if isinstance(v, np.ndarray)]
     if not all(np.all(np.isfinite(a)) for a in arrays):
@@ -169,14 +166,34 @@ def to_standard_units(model, units):
     shift = np.append(units.x_mean, units.y_mean)
     scale = np.append(units.x_scale, units.y_scale)
     outer = np.outer(scale, scale)
-    inputs = np.exp(-_log_gain(units.x_scale))
+    inputs = np.exp(-log_gain(units.x_scale))
     return model._replace(
         centers=(model.centers - shift) / scale,
         covariances=model.covariances / outer,
-        norm_matrices=model.norm_matrices * (outer * np.exp(-_log_gain(scale))),
+        norm_matrices=model.norm_matrices * (outer * np.exp(-log_gain(scale))),
         input_norms=model.input_norms * (outer[:-1, :-1] * inputs),
         softening=None if model.softening is None else model.softening * inputs,
+        band_coef=band_to_units(
+            model.band_coef, units.y_scale**-2.0, 1.0 / units.x_scale
+        ),
     )
+
+
+def band_to_units(band_coef, output_gain, input_scale):
+    """Band coefficients ``[v_l, u_l]`` with the output variances ``v`` times
+    ``output_gain`` and the input variances ``u_i`` times ``input_scale_i²``.
+
+    A variance ``v + Σ_i u_i (∂w/∂z_i)²`` on ``z = (s - m) / σ_s`` and ``w = (ξ -
+    m_ξ) / σ_ξ`` is ``σ_ξ² v + Σ_i u_i σ_s,i² (∂ξ/∂s_i)²`` in the data's units
+    (``σ_ξ² (∂w/∂z_i)² = σ_s,i² (∂ξ/∂s_i)²``): ``output_gain = σ_ξ²``,
+    ``input_scale = σ_s``. None stays None.
+    """
+    if band_coef is None:
+        return None
+    scaled = np.array(band_coef, dtype=np.float64)
+    scaled[:, 0] *= output_gain
+    scaled[:, 1:] *= np.asarray(input_scale) ** 2
+    return scaled
 
 
 def inputs_to_standard(model, x_mean, x_scale):
@@ -199,7 +216,7 @@ def inputs_to_standard(model, x_mean, x_scale):
     model : Type2FuzzyModel
     """
     n_inputs = x_mean.size
-    gain = np.exp(-_log_gain(x_scale))
+    gain = np.exp(-log_gain(x_scale))
     inverse = np.zeros((n_inputs + 1, n_inputs + 1))  # b = T⁻¹ a
     inverse[0, 0] = 1.0
     inverse[0, 1:] = x_mean
@@ -212,4 +229,5 @@ def inputs_to_standard(model, x_mean, x_scale):
         softening=None if model.softening is None else model.softening * gain,
         lower_coef=model.lower_coef @ inverse.T,
         upper_coef=model.upper_coef @ inverse.T,
+        band_coef=band_to_units(model.band_coef, 1.0, 1.0 / x_scale),
     )

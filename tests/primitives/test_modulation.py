@@ -32,10 +32,8 @@ from t2fmp_sklearn.primitives import (
     modulation_reference,
     replacements,
 )
-from t2fmp_sklearn.primitives._via_points import (
-    check_via_points,
-    distinct_via_points,
-)
+from t2fmp_sklearn.primitives._via_points import distinct_via_points
+from t2fmp_sklearn.utils import check_via_points
 
 N_CLUSTERS = 8
 CRISP = [name for name in VIA_COEF if name != "smooth"]
@@ -296,8 +294,8 @@ def test_inverse_of_the_learned_least_squares_is_shared_and_reused(fitted):
     via_inputs, via_outputs = _three_via_points(fitted)
     first = fitted.modulate(via_inputs, via_outputs)
     second = first.modulate(via_inputs + 0.1, via_outputs)
-    assert second._inverse_cache is fitted._inverse_cache
-    assert list(fitted._inverse_cache) == [fitted.smoothing]
+    assert second.learned_.inverse_cache is fitted.learned_.inverse_cache
+    assert list(fitted.learned_.inverse_cache) == [fitted.smoothing]
     np.testing.assert_allclose(second.predict(via_inputs + 0.1), via_outputs, atol=1e-9)
 
 
@@ -521,8 +519,8 @@ def test_least_squares_solutions_diverge_least(fitted, letter):
     the slopes that the closed forms fix: the divergence on the reference grid can
     only decrease along that chain (up to the small anchoring)."""
     times, values = [0.45, 1.25, 1.8], [3.0, -4.0, 6.0]
-    reference = fitted._reference.inputs
-    learned = fitted._reference.outputs[:, 0]
+    reference = fitted.learned_.reference.inputs
+    learned = fitted.learned_.reference.outputs[:, 0]
 
     def divergence(via_coef):
         model, _, _ = _modulate_output(fitted, letter, via_coef, times, values)
@@ -558,7 +556,7 @@ def test_slope_constraint_on_the_via_rules(fitted, via_coef):
         via_coef=via_coef,
         via_constraints=[SlopeBounds(lower=-1.0, upper=1.0, output=0, rules=[1])],
     )
-    letter_X = fitted._reference.inputs
+    letter_X = fitted.learned_.reference.inputs
     constrained.fit(letter_X, fitted.estimator_.predict(letter_X))
     model = constrained.models_[0]
     slope = model.lower_coef[constrained.via_rules_[0, 1], 1]
@@ -570,7 +568,7 @@ def test_slope_constraint_on_the_via_rules(fitted, via_coef):
 
 
 def test_infeasible_via_constraint_is_an_error(fitted):
-    X = fitted._reference.inputs
+    X = fitted.learned_.reference.inputs
     bounded = TrajectoryModulator(
         FrozenEstimator(fitted.estimator_),
         via_inputs=[[1.0]],
@@ -801,10 +799,12 @@ def test_return_std_with_crisp_via_rules_pinches_at_the_via_points(fitted):
     np.testing.assert_allclose(mean[:, 0], outputs[:, 0])
     np.testing.assert_array_equal(std[:, 0], 0.0)
     assert np.all(std[:, 1] > 0)  # the free output keeps its band
-    # "smooth" keeps the antecedents, and so the learned band.
+    # "smooth" keeps the rules and conditions their band on the via-points: it
+    # closes at them too, and the free output keeps the learned band.
     _, learned = fitted.predict(inputs, return_std=True)
     _, smooth = fitted.modulate(inputs, outputs).predict(inputs, return_std=True)
-    np.testing.assert_allclose(smooth, learned)
+    assert np.all(smooth[:, 0] <= 1e-5 * learned[:, 0])
+    np.testing.assert_allclose(smooth[:, 1], learned[:, 1])
 
 
 def test_single_output_and_two_inputs():
