@@ -469,11 +469,13 @@ class TrajectoryModulator(MetaEstimatorMixin, RuleBasedRegressor):
         learned = self.learned_
         n_via = via_inputs.shape[0]
         constraint_rows = self._constraint_rows(n_via) if n_via else {}
-        # A pose primitive's rules meet the via-poses' positions and rotation vectors.
+        # A pose primitive's rules meet the via-poses' positions and rotation
+        # vectors; via_outputs_ keeps the poses as given.
+        rule_outputs = via_outputs
         if learned.transformer is not None:
-            via_outputs = model_outputs(learned.transformer, via_outputs)
+            rule_outputs = model_outputs(learned.transformer, via_outputs)
         via_sets, positions, rows = self._via_sets(
-            via_inputs, via_outputs, constraint_rows
+            via_inputs, rule_outputs, constraint_rows
         )
         thresholds = self._thresholds()
         rules, structure = modulate_models(
