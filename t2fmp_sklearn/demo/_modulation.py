@@ -174,26 +174,36 @@ def superposition_section(context):
         for u in range(len(keypoint_inputs))
     ]
     superposition = TrajectorySuperposition(candidates).fit(X, y)
-    elapsed = _median_time(lambda: superposition.predict(times))
+    blended = TrajectorySuperposition(candidates, method="priority").fit(X, y)
+    elapsed = _median_time(
+        lambda: TrajectorySuperposition(candidates).fit(X, y).predict(times)
+    )
     superposed = superposition.predict(times)
     reached = superposition.predict(keypoint_inputs)
-    priority = superposition.candidate_memberships(keypoint_inputs)
+    priority = blended.candidate_memberships(keypoint_inputs)
     table = pd.DataFrame(
         {
             **_met(keypoint_inputs, keypoint_outputs, reached),
+            "error, Eq. (24) blend": np.linalg.norm(
+                blended.predict(keypoint_inputs) - keypoint_outputs, axis=1
+            ),
             "priority of its candidate": np.diag(priority),
         },
         index=pd.Index([name for name, _ in candidates], name="keypoint of"),
     )
     notes = (
         f"Three candidates modulated from the same T2FMP of letter {context.letter}, "
-        f"one keypoint each; priorities from Eq. (24) with the joint input-output "
-        f"distance. Superposition of {len(times)} points in {1e3 * elapsed:.2f} ms; "
-        f"St = {smoothness(superposed):.4f}; "
-        f"{_smoothness_notes(learned_modulator, superposition, times)}."
+        "one keypoint each. Superposed by re-estimating the learned primitive "
+        "through all keypoints at once (the default, method='joint'): "
+        f"{superposition.method_}; fit and {len(times)} points in "
+        f"{1e3 * elapsed:.2f} ms; St = {smoothness(superposed):.4f}; "
+        f"{_smoothness_notes(learned_modulator, superposition, times)}. "
+        "Blended by the priorities of Eq. (24) with the joint input-output distance "
+        f"(method='priority'): {_smoothness_notes(learned_modulator, blended, times)}."
     )
     candidate_outputs = [c.predict(times) for _, c in candidates]
-    memberships = superposition.candidate_memberships(times)
+    memberships = blended.candidate_memberships(times)
+    blended_path = blended.predict(times)
     profile = np.linspace(times.min(), times.max(), _N_PROFILE)[:, None]
 
     def draw(plt):
@@ -226,6 +236,12 @@ def superposition_section(context):
             line_kwargs={"color": "k"},
             via_kwargs={"color": "tab:red"},
         )
+        TrajectoryDisplay(
+            inputs=times,
+            trajectory=blended_path,
+            estimator_name="Eq. (24) blend",
+            **_UNITS,
+        ).plot(superposed_ax, line_kwargs={"color": "0.5", "ls": "--"})
         superposed_ax.set_title("Superposition (Fig. 10, bottom)")
         priority_ax = panels[2].subplots()
         for u in range(len(candidates)):
@@ -246,14 +262,18 @@ def superposition_section(context):
                 line_kwargs={"ls": ":", "color": f"C{u}"},
                 **_UNITS,
             )
-        VelocityProfileDisplay.from_estimator(
-            superposition,
-            profile,
-            name="superposed",
-            ax=velocity_axes,
-            line_kwargs={"color": "k"},
-            **_UNITS,
-        )
+        for estimator, name, style in (
+            (superposition, "superposed", {"color": "k"}),
+            (blended, "Eq. (24) blend", {"color": "0.5", "ls": "--"}),
+        ):
+            VelocityProfileDisplay.from_estimator(
+                estimator,
+                profile,
+                name=name,
+                ax=velocity_axes,
+                line_kwargs=style,
+                **_UNITS,
+            )
         velocity_axes[0].set_title("Velocity profile")
         return fig
 

@@ -23,6 +23,14 @@ left out of the distance.
 
 The products are formed as sums of logarithms, so that many keypoints neither
 underflow nor overflow, and Eq. (24) is a soft-max of ``-(2/(m-1)) log Dx``.
+
+Joint re-estimation. Near a keypoint its candidate's priority rises to 1 over a
+width set by the distances to the other candidates, not by the rules: the blended
+path turns within that width, and its jerk is many times that of one modulation
+through the same keypoints. When every candidate is a modulation of one learned
+primitive, the superposition is therefore, by default, that primitive modulated
+through all the keypoints at once (``method="joint"``): one rule set, as smooth as
+one re-plan, through every keypoint; Eqs. (23)-(25) remain ``method="priority"``.
 """
 
 import warnings
@@ -30,6 +38,7 @@ from numbers import Real
 
 import numpy as np
 from sklearn.base import clone
+from sklearn.frozen import FrozenEstimator
 from sklearn.utils import Bunch
 from sklearn.utils.validation import check_is_fitted, has_fit_parameter, validate_data
 
@@ -46,6 +55,16 @@ from ._superposed import CandidateEstimators, Superposition
 
 # A keypoint counts as reached by a candidate within this fraction of the extent.
 _REACH_RTOL = 1e-6
+
+# Largest input_scale λ: λ² times a squared input distance stays finite.
+_LARGEST_SCALE = 1e100
+
+# Two candidates modulate the same learned primitive when their learned
+# trajectories agree to this fraction of the extent on the training inputs.
+_SAME_PRIMITIVE_RTOL = 1e-9
+
+# Modulation parameters that differ between the candidates by design.
+_VIA_PARAMS = ("via_inputs", "via_outputs")
 
 
 def keypoint_log_distances(
@@ -204,6 +223,62 @@ def _distinct_keypoints(inputs, outputs, owners):
     return inputs[keep], outputs[keep], owners[keep]
 
 
+def _modulation_params(candidate):
+    """A modulator's parameters but its via-points and its primitive (of the
+    estimator behind a ``FrozenEstimator``)."""
+    if isinstance(candidate, FrozenEstimator):
+        candidate = candidate.estimator
+    params = candidate.get_params(deep=False)
+    for name in (*_VIA_PARAMS, "estimator"):
+        params.pop(name, None)
+    return params
+
+
+def _equal_params(a, b):
+    """Whether two parameter dicts hold equal values (arrays element-wise)."""
+    if a.keys() != b.keys():
+        return False
+    for name, value in a.items():
+        other = b[name]
+        if value is other:
+            continue
+        try:
+            if not np.array_equal(np.asarray(value), np.asarray(other)):
+                return False
+        except (TypeError, ValueError):
+            if value != other:
+                return False
+    return True
+
+
+def _joint_obstacle(candidates, X, extent, same_params):
+    """Why the candidates cannot be re-estimated jointly, or None if they can.
+
+    They can when every one has ``modulate`` and ``learned_`` (a fitted
+    :class:`TrajectoryModulator`, perhaps behind a ``FrozenEstimator``), their
+    learned primitives give the same trajectory on the training inputs ``X`` and,
+    if ``same_params``, they share their modulation parameters.
+    """
+    for candidate in candidates:
+        if not (hasattr(candidate, "modulate") and hasattr(candidate, "learned_")):
+            return f"{type(candidate).__name__} has no modulate method and learned_"
+    first = candidates[0]
+    learned = first.learned_.rules.predict(X)
+    for candidate in candidates[1:]:
+        if candidate.learned_ is first.learned_:
+            continue
+        gap = np.max(np.abs(candidate.learned_.rules.predict(X) - learned))
+        if not gap <= _SAME_PRIMITIVE_RTOL * max(extent, np.finfo(float).tiny):
+            return "their learned primitives differ"
+    if same_params:
+        reference = _modulation_params(first)
+        if not all(
+            _equal_params(_modulation_params(c), reference) for c in candidates[1:]
+        ):
+            return "their modulation parameters differ"
+    return None
+
+
 class TrajectorySuperposition(RuleBasedRegressor, _BaseComposition):
     """Superposition of candidate trajectories through all their keypoints.
 
@@ -250,6 +325,17 @@ class TrajectorySuperposition(RuleBasedRegressor, _BaseComposition):
         ``λ`` of the joint distance, in output units per input unit. ``"auto"``: the
         ratio of the norms of the ranges of the training outputs and inputs (for a
         time input, about the mean speed of the trajectory).
+    method : {"auto", "joint", "priority"}, default="auto"
+        How the candidates are combined. ``"priority"``: Eqs. (23)-(25), the
+        candidates blended by their priorities (with ``distance="output"``, as
+        printed). ``"joint"``: the learned primitive that every candidate
+        modulates, modulated once through all the keypoints (with the first
+        candidate's modulation parameters): one rule set, as smooth as a single
+        re-plan; every candidate must have ``modulate`` and ``learned_``
+        (:class:`TrajectoryModulator`) and the same learned primitive.
+        ``"auto"``: ``"joint"`` when every candidate is a modulation of the same
+        learned primitive with the same modulation parameters, else
+        ``"priority"``.
 
     Attributes
     ----------
@@ -265,11 +351,18 @@ class TrajectorySuperposition(RuleBasedRegressor, _BaseComposition):
         The candidate each keypoint came from (-1: given in ``keypoints``).
     input_scale_ : float
         ``λ`` used (0 for ``distance="output"``).
-    rules_ : Superposition
-        The fitted model: the candidates (one rule set of all their models when
-        every candidate has fitted rules, else the candidates themselves), the
-        keypoints and the priorities' parameters, reproduced in one way for
-        :meth:`predict`, :meth:`predict_derivatives` and the exported evaluator.
+    method_ : {"joint", "priority"}
+        The combination used (``method`` with ``"auto"`` resolved).
+    joint_estimator_ : TrajectoryModulator or None
+        For ``method_ == "joint"``, the first candidate modulated through all the
+        keypoints (what :meth:`predict` reproduces); else None.
+    rules_ : Superposition or RuleSet
+        The fitted model, reproduced in one way for :meth:`predict`,
+        :meth:`predict_derivatives` and the exported evaluator. For
+        ``"priority"``, a :class:`Superposition`: the candidates (one rule set of
+        all their models when every candidate has fitted rules, else the
+        candidates themselves), the keypoints and the priorities' parameters. For
+        ``"joint"``, the rule set of ``joint_estimator_``.
     output_ndim_ : {1, 2}
         Dimensions of ``y`` at fit.
     transformer_ : fitted transformer or None
@@ -316,8 +409,9 @@ class TrajectorySuperposition(RuleBasedRegressor, _BaseComposition):
         "distance": [StrOptions({"joint", "output"})],
         "input_scale": [
             StrOptions({"auto"}),
-            Interval(Real, 0.0, None, closed="neither"),
+            Interval(Real, 0.0, _LARGEST_SCALE, closed="neither"),
         ],
+        "method": [StrOptions({"auto", "joint", "priority"})],
     }
 
     def __init__(
@@ -328,12 +422,14 @@ class TrajectorySuperposition(RuleBasedRegressor, _BaseComposition):
         fuzzifier=2.0,
         distance="joint",
         input_scale="auto",
+        method="auto",
     ):
         self.estimators = estimators
         self.keypoints = keypoints
         self.fuzzifier = fuzzifier
         self.distance = distance
         self.input_scale = input_scale
+        self.method = method
 
     def get_params(self, deep=True):
         """Get the parameters, those of the candidates as ``name__param``.
@@ -441,6 +537,15 @@ class TrajectorySuperposition(RuleBasedRegressor, _BaseComposition):
         self._collect_keypoints()
         extent = np.ptp(y_model, axis=0)
         self.input_scale_ = self._input_scale(X, extent)
+        self.method_ = self._resolve_method(X, float(np.max(extent)))
+        self.joint_estimator_ = None
+        if self.method_ == "joint":
+            joint = self.estimators_[0].modulate(
+                self.keypoint_inputs_, self.keypoint_outputs_
+            )
+            self.joint_estimator_ = joint
+            self._set_model(joint.rules_, y, joint.transformer_)
+            return self
         model = Superposition(
             self._candidates(names, n_models),
             len(self.estimators_),
@@ -452,6 +557,20 @@ class TrajectorySuperposition(RuleBasedRegressor, _BaseComposition):
         self._set_model(model, y, transformer)
         self._check_reached(float(np.max(extent)))
         return self
+
+    def _resolve_method(self, X, extent):
+        """``method`` with ``"auto"`` resolved; raise if ``"joint"`` cannot apply."""
+        if self.method == "priority":
+            return "priority"
+        reason = _joint_obstacle(self.estimators_, X, extent, self.method == "auto")
+        if reason is None:
+            return "joint"
+        if self.method == "auto":
+            return "priority"
+        raise ValueError(
+            f"method='joint' needs candidates that modulate one learned primitive: "
+            f"{reason}. Use method='priority' (Eqs. (23)-(25)) for other candidates."
+        )
 
     def _check_candidate_outputs(self, names, X, n_models):
         """Every candidate predicts the outputs of ``y``, one column per output."""
@@ -555,6 +674,9 @@ class TrajectorySuperposition(RuleBasedRegressor, _BaseComposition):
     def candidate_memberships(self, X):
         """The priority of every candidate at inputs ``X``, Eq. (24).
 
+        Of ``method_ == "priority"`` only: a joint re-estimation has no
+        priorities (a ValueError says so).
+
         Parameters
         ----------
         X : array-like of shape (n_samples, n_features)
@@ -566,5 +688,11 @@ class TrajectorySuperposition(RuleBasedRegressor, _BaseComposition):
             Each row sums to one.
         """
         check_is_fitted(self)
+        if self.method_ != "priority":
+            raise ValueError(
+                "This superposition was re-estimated jointly (method_='joint'): "
+                "its candidates have no priorities; fit with method='priority' "
+                "for those of Eq. (24)."
+            )
         X = validate_data(self, X, dtype=np.float64, reset=False)
         return self.rules_.priorities(X)

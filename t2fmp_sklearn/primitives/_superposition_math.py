@@ -156,26 +156,27 @@ def priority_derivatives(products, fuzzifier):
     gE = products[1] if len(products) > 1 else None
     HE = products[2] if len(products) > 2 else None
     v, gv, Hv = _powers(E, gE, HE, q)
-    nearest = np.argmin(E, axis=0)[None]  # (1, n)
-    Ek = np.take_along_axis(E, nearest, axis=0)
+    nearest = np.argmin(E, axis=0)  # (n,)
+    samples = np.arange(E.shape[1])
+    Ek = E[nearest, samples]
     candidates = np.arange(E.shape[0])[:, None]
     # Candidates tied with the nearest at a keypoint share its priority.
     fixed = (candidates == nearest) | ((E == 0.0) & (Ek == 0.0))
-    vk = np.take_along_axis(v, nearest, axis=0)
+    vk = v[nearest, samples]
     inv = np.where(fixed, 0.0, 1.0 / np.where(fixed, 1.0, v))
     rho = np.where(fixed, 1.0, vk * inv)
     total = rho.sum(axis=0)
     mu = rho / total
     if gv is None:
         return [mu]
-    gvk = np.take_along_axis(gv, nearest[..., None], axis=0)
+    gvk = gv[nearest, samples]
     ginv = -gv * (inv * inv)[..., None]  # ∇(1 / v_u), zero where fixed
     grho = gvk * inv[..., None] + vk[..., None] * ginv
     gtotal = grho.sum(axis=0)
     gmu = (grho - mu[..., None] * gtotal) / total[..., None]
     if Hv is None:
         return [mu, gmu]
-    Hvk = np.take_along_axis(Hv, nearest[..., None, None], axis=0)
+    Hvk = Hv[nearest, samples]
     inv4 = inv[..., None, None]
     Hinv = -Hv * inv4**2 + 2.0 * gv[..., :, None] * gv[..., None, :] * inv4**3
     cross = gvk[..., :, None] * ginv[..., None, :]

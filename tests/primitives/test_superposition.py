@@ -38,6 +38,12 @@ def learned(letter):
     )
 
 
+def _superposition(estimators, **params):
+    """A superposition by the priorities of Eqs. (23)-(25), unless told."""
+    params.setdefault("method", "priority")
+    return TrajectorySuperposition(estimators, **params)
+
+
 def _candidates(learned, times, offsets):
     """One frozen, modulated candidate per (time, offset): one keypoint each."""
     candidates = []
@@ -127,7 +133,7 @@ def test_free_keypoint_outputs_are_left_out_of_the_distance():
 def test_superposition_reaches_every_keypoint(learned, letter):
     X, y, groups = letter
     candidates = _candidates(learned, [0.4, 1.0, 1.6], [[2, -1], [-2, 2], [1, 2]])
-    superposition = TrajectorySuperposition(candidates).fit(X, y, groups=groups)
+    superposition = _superposition(candidates).fit(X, y, groups=groups)
     assert superposition.keypoint_inputs_.shape == (3, 1)
     np.testing.assert_array_equal(superposition.keypoint_owners_, [0, 1, 2])
     extent = np.max(np.ptp(y, axis=0))
@@ -160,7 +166,7 @@ def test_keypoints_are_met_for_random_candidates(
 ):
     X, y, _ = letter
     offsets = np.reshape(offsets, (4, 2))[: len(times)]
-    superposition = TrajectorySuperposition(
+    superposition = _superposition(
         _candidates(learned, times, offsets), distance=distance
     ).fit(X[:10], y[:10])
     extent = np.max(np.ptp(y, axis=0))
@@ -182,7 +188,7 @@ def test_printed_distance_misses_a_keypoint_of_a_holding_candidate():
     y = np.c_[t, t]
     results = {}
     for distance in ("output", "joint"):
-        superposition = TrajectorySuperposition(
+        superposition = _superposition(
             [("line", line), ("hold", hold)], keypoints=keypoints, distance=distance
         ).fit(t, y)
         results[distance] = superposition.predict([[0.3], [0.8]])
@@ -194,7 +200,7 @@ def test_identical_candidates_and_no_keypoints(learned, letter):
     X, y, _ = letter
     t = np.unique(X)[:, None]
     twin = FrozenEstimator(learned)
-    superposition = TrajectorySuperposition([("a", twin), ("b", twin)]).fit(X, y)
+    superposition = _superposition([("a", twin), ("b", twin)]).fit(X, y)
     assert superposition.keypoint_inputs_.shape == (0, 1)
     np.testing.assert_allclose(superposition.predict(t), learned.predict(t))
     np.testing.assert_allclose(superposition.candidate_memberships(t), 0.5)
@@ -204,7 +210,7 @@ def test_two_candidates_through_the_same_keypoint(learned, letter):
     X, y, _ = letter
     inputs, outputs = np.array([[1.0]]), np.array([[3.0, 3.0]])
     same = learned.modulate(inputs, outputs)
-    superposition = TrajectorySuperposition(
+    superposition = _superposition(
         [("a", FrozenEstimator(same)), ("b", FrozenEstimator(same))]
     ).fit(X, y)
     assert len(superposition.keypoint_inputs_) == 1  # merged
@@ -216,7 +222,7 @@ def test_candidates_are_fitted_on_the_demonstrations(letter):
     X, y, groups = letter
     X, y, groups = X[::2], y[::2], groups[::2]
     primitive = Type2FuzzyRegressor(4, membership_spread=0.05, random_state=0)
-    superposition = TrajectorySuperposition(
+    superposition = _superposition(
         [
             (
                 "a",
@@ -243,7 +249,7 @@ def test_explicit_keypoints_are_added(learned, letter):
     X, y, _ = letter
     candidates = _candidates(learned, [0.5], [[1.0, 1.0]])
     on_learned = learned.predict([[1.5]])
-    superposition = TrajectorySuperposition(
+    superposition = _superposition(
         candidates + [("learned", FrozenEstimator(learned))],
         keypoints=([[1.5]], on_learned),
     ).fit(X, y)
@@ -255,13 +261,13 @@ def test_conflicting_keypoints_are_an_error(learned, letter):
     X, y, _ = letter
     candidates = _candidates(learned, [0.5, 0.5], [[1.0, 1.0], [2.0, 1.0]])
     with pytest.raises(ValueError, match="Conflicting keypoints"):
-        TrajectorySuperposition(candidates).fit(X, y)
+        _superposition(candidates).fit(X, y)
 
 
 def test_unreachable_keypoint_warns(learned, letter):
     X, y, _ = letter
     with pytest.warns(UserWarning, match="No candidate passes through keypoint"):
-        TrajectorySuperposition(
+        _superposition(
             [("learned", FrozenEstimator(learned))],
             keypoints=([[1.0]], [[50.0, 50.0]]),
         ).fit(X, y)
@@ -278,42 +284,42 @@ def test_unreachable_keypoint_warns(learned, letter):
 def test_bad_estimators(letter, estimators, error):
     X, y, _ = letter
     with pytest.raises(error):
-        TrajectorySuperposition(estimators).fit(X, y)
+        _superposition(estimators).fit(X, y)
 
 
 def test_bad_keypoints(learned, letter):
     X, y, _ = letter
     frozen = [("learned", FrozenEstimator(learned))]
     with pytest.raises(ValueError, match=r"keypoints\[1\] \(outputs\) must have shape"):
-        TrajectorySuperposition(frozen, keypoints=([[1.0]], [[1.0]])).fit(X, y)
+        _superposition(frozen, keypoints=([[1.0]], [[1.0]])).fit(X, y)
     with pytest.raises(ValueError, match=r"keypoints\[0\] \(inputs\) must have shape"):
-        TrajectorySuperposition(frozen, keypoints=([[1.0, 2.0]], [[1.0, 1.0]])).fit(
+        _superposition(frozen, keypoints=([[1.0, 2.0]], [[1.0, 1.0]])).fit(
             X, y
         )
     with pytest.raises(ValueError, match=r"keypoints\[0\] \(inputs\) must be finite"):
-        TrajectorySuperposition(frozen, keypoints=([[np.nan]], [[1.0, 1.0]])).fit(X, y)
+        _superposition(frozen, keypoints=([[np.nan]], [[1.0, 1.0]])).fit(X, y)
     with pytest.raises(ValueError, match="tuple"):
-        TrajectorySuperposition(frozen, keypoints=([[1.0]],)).fit(X, y)
+        _superposition(frozen, keypoints=([[1.0]],)).fit(X, y)
 
 
 def test_candidates_with_other_outputs_are_an_error(learned, letter):
     X, y, _ = letter
     one_output = FrozenEstimator(LinearRegression().fit(X, y[:, 0]))
     with pytest.raises(ValueError, match="Candidate 'line' predicts 1 output"):
-        TrajectorySuperposition(
+        _superposition(
             [("learned", FrozenEstimator(learned)), ("line", one_output)]
         ).fit(X, y)
     three = FrozenEstimator(
         Type2FuzzyRegressor(2, random_state=0).fit(X[::10], np.c_[y, y[:, 0]][::10])
     )
     with pytest.raises(ValueError, match="Candidate 'three' predicts 3 output"):
-        TrajectorySuperposition([("three", three)]).fit(X, y)
+        _superposition([("three", three)]).fit(X, y)
 
 
 def test_fuzzifier_above_two_is_rejected(learned, letter):
     X, y, _ = letter
     with pytest.raises(ValueError, match="fuzzifier"):
-        TrajectorySuperposition(
+        _superposition(
             [("learned", FrozenEstimator(learned))], fuzzifier=3.0
         ).fit(X, y)
 
@@ -327,7 +333,7 @@ def test_superposed_trajectory_is_twice_differentiable(
     candidate's priority reaches 1: no kink in Eq. (24)'s blend."""
     X, y, _ = letter
     times = [0.4, 1.0, 1.6]
-    superposition = TrajectorySuperposition(
+    superposition = _superposition(
         _candidates(learned, times, [[2, -1], [-2, 2], [1, 2]]),
         fuzzifier=fuzzifier,
         distance=distance,
@@ -354,7 +360,7 @@ def _finite_differences(predict_derivatives, X, h=1e-5):
 def test_predict_derivatives_match_finite_differences(learned, letter, distance):
     X, y, _ = letter
     times = [0.4, 1.0, 1.6]
-    superposition = TrajectorySuperposition(
+    superposition = _superposition(
         _candidates(learned, times, [[2, -1], [-2, 2], [1, 2]]), distance=distance
     ).fit(X, y)
     # A grid, and exactly the keypoints' inputs (a candidate's distance is 0).
@@ -408,8 +414,8 @@ def test_candidates_with_rules_are_reproduced_in_one_pass(learned, letter):
     X, y, _ = letter
     keyed = _candidates(learned, [1.0], [[2.0, -2.0]])
     own = _RulesOnly(FrozenEstimator(learned))  # clone keeps a frozen source
-    by_rules = TrajectorySuperposition(keyed + [("own", own)])
-    by_class = TrajectorySuperposition(keyed + [("own", FrozenEstimator(learned))])
+    by_rules = _superposition(keyed + [("own", own)])
+    by_class = _superposition(keyed + [("own", FrozenEstimator(learned))])
     points = np.linspace(0.1, 1.9, 13)[:, None]
     np.testing.assert_array_equal(
         by_rules.fit(X, y).predict(points), by_class.fit(X, y).predict(points)
@@ -427,7 +433,7 @@ def test_derivatives_of_candidates_that_are_not_fuzzy_models(learned, letter):
     candidates = _candidates(learned, [1.0], [[2.0, -2.0]]) + [
         ("line", FrozenEstimator(_Line().fit(X, y)))
     ]
-    superposition = TrajectorySuperposition(candidates).fit(X, y)
+    superposition = _superposition(candidates).fit(X, y)
     points = np.linspace(0.1, 1.9, 13)[:, None]
     Y, dY, d2Y = superposition.predict_derivatives(points)
     _, slope, curvature = _finite_differences(superposition.predict_derivatives, points)
@@ -437,7 +443,7 @@ def test_derivatives_of_candidates_that_are_not_fuzzy_models(learned, letter):
     no_derivatives = candidates[:1] + [
         ("plain", FrozenEstimator(LinearRegression().fit(X, y)))
     ]
-    superposition = TrajectorySuperposition(no_derivatives).fit(X, y)
+    superposition = _superposition(no_derivatives).fit(X, y)
     with pytest.raises(TypeError, match="'plain'.*no predict_derivatives"):
         superposition.predict_derivatives(points)
     assert superposition.predict(points).shape == (13, 2)
@@ -451,7 +457,7 @@ def test_derivatives_of_candidates_that_are_not_fuzzy_models(learned, letter):
 def test_nested_parameters_and_grid_search(letter):
     X, y, _ = letter
     X, y = X[::3], y[::3]
-    superposition = TrajectorySuperposition(
+    superposition = _superposition(
         [
             (
                 "a",
@@ -481,7 +487,7 @@ def test_nested_parameters_and_grid_search(letter):
 
 def test_pickle_round_trip(learned, letter):
     X, y, _ = letter
-    superposition = TrajectorySuperposition(
+    superposition = _superposition(
         _candidates(learned, [0.4, 1.2], [[1, 1], [-1, 2]])
     ).fit(X, y)
     restored = pickle.loads(pickle.dumps(superposition))
@@ -495,6 +501,104 @@ def test_demo_section_reaches_the_keypoints(tmp_path):
     context = DemoContext(output_dir=tmp_path)
     _, table, notes = superposition_section(context)
     assert len(table) == 3 and table["error"].max() <= 1e-9
+    assert table["error, Eq. (24) blend"].max() <= 1e-9
     np.testing.assert_allclose(table["priority of its candidate"], 1.0)
+    assert "joint" in notes
     pytest.importorskip("matplotlib")
     assert (tmp_path / "superposition.png").is_file()
+
+
+# ---------------------------------------------------------------------------
+# Joint re-estimation: one modulation through every keypoint
+# ---------------------------------------------------------------------------
+
+_KEY_TIMES = [0.5, 1.0, 1.5]
+_KEY_OFFSETS = [[1.5, -1.0], [-1.5, 1.5], [1.0, 1.5]]
+
+
+def _jerk(estimator, start=0.0, stop=2.0):
+    return refinement_test(estimator.predict, start, stop, n_points=2000).jerk
+
+
+def test_joint_is_one_modulation_through_every_keypoint(learned, letter):
+    X, y, _ = letter
+    candidates = _candidates(learned, _KEY_TIMES, _KEY_OFFSETS)
+    superposition = TrajectorySuperposition(candidates).fit(X, y)
+    assert superposition.method_ == "joint"
+    one = learned.modulate(
+        superposition.keypoint_inputs_, superposition.keypoint_outputs_
+    )
+    t = np.linspace(0.0, 2.0, 301)[:, None]
+    np.testing.assert_allclose(superposition.predict(t), one.predict(t), atol=1e-12)
+    for ours, theirs in zip(
+        superposition.predict_derivatives(t), one.predict_derivatives(t), strict=True
+    ):
+        np.testing.assert_allclose(ours, theirs, atol=1e-9 * np.abs(theirs).max())
+    extent = np.max(np.ptp(y, axis=0))
+    gap = superposition.predict(superposition.keypoint_inputs_)
+    assert np.abs(gap - superposition.keypoint_outputs_).max() <= 1e-6 * extent
+    assert superposition.joint_estimator_ is not None
+    with pytest.raises(ValueError, match="no priorities"):
+        superposition.candidate_memberships(t)
+
+
+def test_joint_is_smoother_than_the_priority_blend(learned, letter):
+    X, y, _ = letter
+    candidates = _candidates(learned, _KEY_TIMES, _KEY_OFFSETS)
+    joint = TrajectorySuperposition(candidates).fit(X, y)
+    blended = _superposition(candidates).fit(X, y)
+    one = learned.modulate(joint.keypoint_inputs_, joint.keypoint_outputs_)
+    assert _jerk(joint) <= 1.5 * _jerk(one)
+    assert _jerk(blended) > 2.0 * _jerk(joint)
+    result = refinement_test(joint.predict, 0.0, 2.0, n_points=1000)
+    assert 3.0 < result.velocity_ratio < 5.0
+    assert 3.0 < result.acceleration_ratio < 5.0
+
+
+def test_auto_falls_back_to_the_priorities(learned, letter):
+    X, y, groups = letter
+    candidates = _candidates(learned, _KEY_TIMES[:2], _KEY_OFFSETS[:2])
+    # A candidate that modulates nothing: no learned primitive to share.
+    mixed = candidates + [("plain", FrozenEstimator(learned.estimator_))]
+    superposition = TrajectorySuperposition(mixed).fit(X, y)
+    assert superposition.method_ == "priority"
+    assert superposition.joint_estimator_ is None
+    with pytest.raises(ValueError, match="method='priority'"):
+        TrajectorySuperposition(mixed, method="joint").fit(X, y)
+    # Other modulation parameters: auto blends, joint takes the first's.
+    other = learned.modulate([[1.5]], learned.estimator_.predict([[1.5]]) + 1.0)
+    other.set_params(via_width=0.5)
+    differing = candidates + [("wide", FrozenEstimator(other))]
+    assert TrajectorySuperposition(differing).fit(X, y).method_ == "priority"
+    forced = TrajectorySuperposition(differing, method="joint").fit(X, y)
+    assert forced.method_ == "joint"
+    assert forced.joint_estimator_.via_width == candidates[0][1].via_width
+    # Candidates fitted apart on the same data share their learned primitive.
+    modulators = [
+        (
+            f"m{u}",
+            TrajectoryModulator(
+                Type2FuzzyRegressor(6, random_state=0),
+                via_inputs=[[time]],
+                via_outputs=[[0.0, float(u)]],
+            ),
+        )
+        for u, time in enumerate(_KEY_TIMES)
+    ]
+    fitted = TrajectorySuperposition(modulators).fit(X, y, groups=groups)
+    assert fitted.method_ == "joint"
+    np.testing.assert_allclose(
+        fitted.predict(np.array(_KEY_TIMES)[:, None]),
+        [[0.0, 0.0], [0.0, 1.0], [0.0, 2.0]],
+        atol=1e-6 * np.max(np.ptp(y, axis=0)),
+    )
+
+
+def test_an_input_scale_whose_square_overflows_is_refused(learned, letter):
+    X, y, _ = letter
+    from sklearn.utils._param_validation import InvalidParameterError
+
+    with pytest.raises(InvalidParameterError, match="input_scale"):
+        _superposition(
+            [("learned", FrozenEstimator(learned))], input_scale=1e300
+        ).fit(X, y)
