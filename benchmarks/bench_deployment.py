@@ -16,8 +16,17 @@ machine falls on both; the ratio is the median of the per-repeat ratios.
   on the joint data (target <= 0.25x), and ``GKClustering(20)`` on the ~11 000-point
   cloud against ``GaussianMixture(20).fit`` (target <= 0.3x).
 
-Beside them, for information: the evaluators of a modulated T2FMP, a superposition
-of two of them and a GMR, on one point.
+- the derivatives to order 2 against the position: the evaluators of the T2FMP, a
+  modulated T2FMP, a superposition of two (the default joint re-estimation,
+  ``superposition``) and the same two blended by Eq. (24) (``blend``) (targets <=
+  2x on one point, <= 2.5x on 200 points), and
+  ``Type2FuzzyRegressor.predict_derivatives`` (<= 3x);
+- a modulation and the prediction of 200 points against the prediction alone
+  (target <= 3x), and a superposition (fitted on frozen candidates) and the
+  prediction of 200 points (target <= 4x).
+
+Beside them, for information: the evaluators of a modulated T2FMP, the two
+superpositions and a GMR against their estimators, on one point.
 
 Run from the repository root (writes ``benchmarks/results/deployment.md``/``.csv``)::
 
@@ -107,14 +116,19 @@ def _models(demos, seed):
     modulated = modulator.modulate(via, t2fmp.predict(via) + offset)
     late = np.array([[np.quantile(t, 0.5)]])
     other = modulator.modulate(late, t2fmp.predict(late) - offset)
-    superposition = TrajectorySuperposition(
-        [("a", FrozenEstimator(modulated)), ("b", FrozenEstimator(other))]
-    ).fit(demos.X, demos.y)
+    candidates = [("a", FrozenEstimator(modulated)), ("b", FrozenEstimator(other))]
+    superposition = TrajectorySuperposition(candidates).fit(demos.X, demos.y)
+    blend = TrajectorySuperposition(candidates, method="priority")
+    blend.fit(demos.X, demos.y)
     gmr = GMRRegressor(N_CLUSTERS, random_state=seed).fit(demos.X, demos.y)
     return {
         "t2fmp": t2fmp,
+        "modulator": modulator,
+        "via": (via, t2fmp.predict(via) + offset),
         "modulated": modulated,
         "superposition": superposition,
+        "candidates": candidates,
+        "blend": blend,
         "gmr": gmr,
         "linear": LinearRegression().fit(demos.X, demos.y),
     }
@@ -123,7 +137,10 @@ def _models(demos, seed):
 def _cases(demos, models, cloud, seed, n_long):
     """operation -> (ours, peer name, peer, target or None)."""
     t2fmp, linear = models["t2fmp"], models["linear"]
-    evaluators = {name: _evaluator(models[name]) for name in models if name != "linear"}
+    evaluators = {
+        name: _evaluator(models[name])
+        for name in ("t2fmp", "modulated", "superposition", "blend", "gmr")
+    }
     span = demos.X[:, 0].min(), demos.X[:, 0].max()
     one = np.array([[0.5 * (span[0] + span[1])]])
     short = np.linspace(*span, 200)[:, None]
@@ -171,7 +188,40 @@ def _cases(demos, models, cloud, seed, n_long):
             0.3,
         ),
     }
-    for name in ("modulated", "superposition", "gmr"):
+    # One model object, one blend kernel: the derivatives a controller asks for
+    # every tick at about the cost of the position.
+    for name in ("t2fmp", "modulated", "superposition", "blend"):
+        for label, points, limit in (("1 point", one, 2.0), ("200 points", short, 2.5)):
+            cases[f"evaluator of {name}, derivatives to order 2, {label}"] = (
+                lambda e=evaluators[name], x=points: e.predict_derivatives(x, order=2),
+                f"the evaluator's predict, {label}",
+                lambda e=evaluators[name], x=points: e.predict(x),
+                limit,
+            )
+    for label, points in (("1 point", one), ("200 points", short)):
+        cases[f"Type2FuzzyRegressor.predict_derivatives(order=2), {label}"] = (
+            lambda x=points: t2fmp.predict_derivatives(x, order=2),
+            f"Type2FuzzyRegressor.predict, {label}",
+            lambda x=points: t2fmp.predict(x),
+            3.0,
+        )
+    modulator, via = models["modulator"], models["via"]
+    cases["modulate + predict, 200 points"] = (
+        lambda: modulator.modulate(*via).predict(short),
+        "TrajectoryModulator.predict, 200 points",
+        lambda: modulator.predict(short),
+        3.0,
+    )
+    candidates = models["candidates"]
+    cases["superposition + predict, 200 points"] = (
+        lambda: TrajectorySuperposition(candidates)
+        .fit(demos.X, demos.y)
+        .predict(short),
+        "TrajectoryModulator.predict, 200 points",
+        lambda: modulator.predict(short),
+        4.0,
+    )
+    for name in ("modulated", "superposition", "blend", "gmr"):
         estimator = models[name]
         cases[f"evaluator of {name}, 1 point"] = (
             lambda e=evaluators[name]: e.predict(one),

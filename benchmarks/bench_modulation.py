@@ -37,10 +37,12 @@ with the distance of Eq. (23) as printed against the joint input-output one.
 """
 
 from functools import partial
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 from _harness import ResultsWriter, progress, run_main, shared_data_dir, time_callable
+from _pareto import JERKS, front_summary, plot_fronts, sweep_rows
 from scipy.spatial.distance import cdist
 from sklearn.frozen import FrozenEstimator
 
@@ -76,6 +78,13 @@ PAPER_VII = {
 }
 
 KMP_TUNED = "KMP authors' γ=6 λ=1"
+
+_JERK_NOTES = {
+    "trajectory": "of the modulated trajectory, the learned trajectory's own jerk "
+    "included (a wide KMP kernel lowers it by blurring the letter).",
+    "change": "of the change, the modulated minus the method's own learned "
+    "trajectory (what the modulation adds).",
+}
 
 
 def methods(seed):
@@ -325,7 +334,7 @@ def kmp_speed_rows(args, seed):
     return rows
 
 
-def superposition_rows(base, X, y, extent):
+def superposition_rows(base, X, y, extent, timing):
     """Experiment IV: three candidates, one keypoint each; Eq. (23) variants."""
     times = np.unique(X)[:, None]
     learned = base.predict(times)
@@ -355,13 +364,28 @@ def superposition_rows(base, X, y, extent):
         ("c", base.modulate(times[[t3]], learned[[t3]] - push[[t3]])),
     ]
     returning = [(name, FrozenEstimator(m)) for name, m in returning]
-    cases = [("Fig. 10: 3 candidates, 1 keypoint each", candidates, "joint")]
+    figure = "Fig. 10: 3 candidates, 1 keypoint each"
+    cases = [
+        (f"{figure}, method='joint' (default)", candidates, "joint", "joint"),
+        (f"{figure}, method='priority'", candidates, "joint", "priority"),
+    ]
     label = f"a return (t={times[t1, 0]:.2f} s and {times[t2, 0]:.2f} s)"
-    cases += [(f"{label}, distance={d!r}", returning, d) for d in ("output", "joint")]
+    cases += [
+        (f"{label}, method='priority', distance={d!r}", returning, d, "priority")
+        for d in ("output", "joint")
+    ]
+    cases.append((f"{label}, method='joint'", returning, "joint", "joint"))
     fine = np.linspace(times.min(), times.max(), 4_000)[:, None]
+    start, stop = float(times.min()), float(times.max())
     rows = []
-    for case, members, distance in cases:
-        superposition = TrajectorySuperposition(members, distance=distance).fit(X, y)
+    for case, members, distance, method in cases:
+        superposition = TrajectorySuperposition(
+            members, distance=distance, method=method
+        ).fit(X, y)
+        one = base.modulate(
+            superposition.keypoint_inputs_, superposition.keypoint_outputs_
+        )
+        single = refinement_test(one.predict, start, stop, n_points=REFINEMENT_POINTS)
         largest = max(
             np.linalg.norm(np.diff(c.predict(fine), axis=0), axis=1).max()
             for _, c in members
@@ -395,9 +419,27 @@ def superposition_rows(base, X, y, extent):
                 "RMS acceleration / candidates'": result.acceleration
                 / np.mean([r.acceleration for r in own]),
                 "RMS jerk / candidates'": result.jerk / np.mean([r.jerk for r in own]),
+                "RMS jerk / one modulation": result.jerk / single.jerk,
+                "peak speed / candidates'": _peak_speed(superposition, fine)
+                / max(_peak_speed(c, fine) for _, c in members),
+                "superposition + predict / predict": interleaved_ratio(
+                    lambda m=members, d=distance, k=method: TrajectorySuperposition(
+                        m, distance=d, method=k
+                    )
+                    .fit(X, y)
+                    .predict(times),
+                    lambda: base.predict(times),
+                    *timing,
+                )[0],
             }
         )
     return rows
+
+
+def _peak_speed(estimator, inputs):
+    """The largest speed ‖dξ/dt‖ at ``inputs``, from the analytic derivatives."""
+    velocity = estimator.predict_derivatives(inputs, order=1)[1][:, :, 0]
+    return float(np.linalg.norm(velocity, axis=1).max())
 
 
 def summary_table(results):
@@ -486,7 +528,7 @@ def main(args):
             "(Fig. 8), which are not published: compare rows within a run."
         ),
     )
-    results, variants, speed, superposition = [], [], [], []
+    results, variants, speed, superposition, sweeps = [], [], [], [], []
     for source in sources:
         for letter in progress(letters, f"letters ({source})"):
             X, y, groups = load_letter(letter, source, data_dir, args.seed, n_demos)
@@ -510,8 +552,14 @@ def main(args):
                 ]
                 superposition += [
                     {"source": source, "letter": letter, **r}
-                    for r in superposition_rows(fitted["T2FMP"], X, y, extent)
+                    for r in superposition_rows(
+                        fitted["T2FMP"], X, y, extent, (min(rounds, 3), *timing)
+                    )
                 ]
+            sweeps += [
+                {"source": source, "letter": letter, **r}
+                for r in sweep_rows(fitted, X, y, groups, via, extent, args.seed)
+            ]
     results = pd.DataFrame(results)
     summary = summary_table(results)
     writer.add_table(
@@ -589,7 +637,34 @@ def main(args):
         "the candidates' mean.",
         float_format="{:.4g}",
     )
+    sweeps = pd.DataFrame(sweeps)
+    for kind, jerk in JERKS.items():
+        writer.add_table(
+            front_summary(sweeps, jerk),
+            heading=f"The modulation Pareto front: Em against the {kind}'s RMS jerk",
+            notes="Every method through the same via-points, sweeping its knob: the "
+            "T2FMP's `smoothing` (via_coef='smooth') and `via_width` "
+            "(via_coef='global'); KMP's γ (refitted, multiples of its data-scaled "
+            "default); ProMP's via-point variance (multiples of the squared "
+            "extent; above 0 it no longer passes through the via-points). "
+            f"Jerk: {_JERK_NOTES[kind]} `share`: the fraction of the other "
+            "method's front matched or beaten in both coordinates by a point of "
+            "the T2FMP's front; `dominates`: all of it. Figure: "
+            f"`modulation_pareto_{kind}.png` beside this file (star: the T2FMP's "
+            "default).",
+            float_format="{:.3g}",
+        )
+    writer.add_table(
+        sweeps.groupby(["source", "method", "setting"], sort=False)[
+            ["Em", "RMS jerk", "change RMS jerk", "via error / extent"]
+        ].mean(),
+        heading="The sweeps: means over the letters",
+        float_format="{:.4g}",
+    )
     writer.write()
+    for kind, jerk in JERKS.items():
+        path = Path(args.output_dir) / f"modulation_pareto_{kind}.png"
+        plot_fronts(sweeps, path, jerk)
 
 
 if __name__ == "__main__":
