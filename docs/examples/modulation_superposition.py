@@ -13,7 +13,9 @@ A T2FMP learned from letter demonstrations, step by step:
 3. Read the velocity and acceleration of the modulated trajectory analytically
    (`predict_derivatives`), at a via-point too.
 4. Superpose three candidates, each modulated through one of the via-points: the
-   superposed trajectory passes through all three keypoints, and is C² as well.
+   superposed trajectory passes through all three keypoints, and is C² as well. By
+   default it is their primitive modulated through all keypoints at once; the blend
+   of Eq. (24) (``method="priority"``) meets them too, with many times the jerk.
 
 Set T2FMP_EXAMPLES_PLOT=1 to draw the trajectories and speeds (needs matplotlib).
 """
@@ -77,14 +79,20 @@ candidates = [
     (f"via {k}", FrozenEstimator(learned.modulate(via_t[k : k + 1], via_xy[k : k + 1])))
     for k in range(3)
 ]
+# By default the candidates, modulations of one learned primitive, are superposed by
+# modulating that primitive through all their keypoints at once (method_ "joint");
+# method="priority" blends them by Eq. (24) instead.
 superposition = TrajectorySuperposition(candidates).fit(X, y)
+blended = TrajectorySuperposition(candidates, method="priority").fit(X, y)
 superposed = superposition.predict(t)
-error = np.abs(superposition.predict(via_t) - via_xy).max()
-ratios = refinement_test(superposition.predict, t.min(), t.max(), n_points=1000)
-print(
-    f"superposition: largest keypoint error {error:.2e}, refinement ratios "
-    f"{ratios.velocity_ratio:.2f} and {ratios.acceleration_ratio:.2f}"
-)
+for name, estimator in (("joint", superposition), ("Eq. (24) blend", blended)):
+    error = np.abs(estimator.predict(via_t) - via_xy).max()
+    ratios = refinement_test(estimator.predict, t.min(), t.max(), n_points=1000)
+    print(
+        f"superposition ({name}): largest keypoint error {error:.2e}, refinement "
+        f"ratios {ratios.velocity_ratio:.2f} and {ratios.acceleration_ratio:.2f}, "
+        f"RMS jerk {ratios.jerk:.3g}"
+    )
 
 
 def plot():
@@ -105,6 +113,7 @@ def plot():
         ("learned", learned),
         ("modulated", modulated),
         ("superposed", superposition),
+        ("Eq. (24) blend", blended),
     ]:
         speed = estimator.predict_derivatives(fine[:, None], order=1)[1][..., 0]
         axes[2].plot(fine, np.linalg.norm(speed, axis=1), label=name)
