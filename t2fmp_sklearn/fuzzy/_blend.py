@@ -92,6 +92,22 @@ class PackedBlend:
         self._row = self._line = None
         self._row_ready = self._line_ready = False
 
+    def with_gains(self, stack):
+        """This pack for ``stack``, whose models differ from this pack's in their
+        coefficients only: the antecedents' arrays shared, the gains new (and the
+        one-input path's, if this pack has formed it)."""
+        pack = object.__new__(PackedBlend)
+        pack.__dict__.update(self.__dict__)
+        pack.gains = _affine_gains(stack, pack.models)
+        pack._row, pack._row_ready = None, False
+        if self._line_ready and self._line is not None:
+            centers, softening, _, rule_scale = self._line
+            scaled = pack.gains * rule_scale[:, None, :, 0]
+            pack._line = centers, softening, scaled, rule_scale
+        else:
+            pack._line, pack._line_ready = None, False
+        return pack
+
     def row(self):
         """Arrays of the one-sample path, packed on first use (None if too big)."""
         if not self._row_ready:

@@ -86,6 +86,7 @@ class ModelStack:
     def __init__(self, models, *, antecedents=None, input_units=None):
         self.models = tuple(models)
         self.input_units = input_units
+        self._antecedents = antecedents
         if antecedents is None:
             self._pack_antecedents()
         else:
@@ -103,7 +104,11 @@ class ModelStack:
     def packed_blend(self):
         """The arrays of the packed path (``_blend.PackedBlend``), built on first
         use: a rule set derived for one prediction packs only what that
-        prediction takes."""
+        prediction takes. A stack of new coefficients on packed antecedents
+        (:meth:`with_coefficients`) reuses their arrays and forms its gains only."""
+        source = self._antecedents
+        if source is not None and "packed_blend" in vars(source):
+            return source.packed_blend.with_gains(self)
         return PackedBlend(self)
 
     @cached_property

@@ -129,3 +129,30 @@ def test_weights_and_outputs_reproduce_predict(interval, n_inputs):
     ref_mu, ref_w, _, _ = model.rules_.interval_weights(Xq)
     np.testing.assert_array_equal(mu, ref_mu)
     np.testing.assert_array_equal(w, ref_w)
+
+
+def test_new_coefficients_reuse_the_packed_antecedents():
+    from t2fmp_sklearn.fuzzy._blend import PackedBlend
+
+    model, X = _fit(1)
+    stack = model.rules_.stack
+    Z = model.rules_.standardise(_queries(X))
+    blend(stack, Z, 2)  # packs the learned stack and its one-input path
+    rng = np.random.default_rng(1)
+    models = [
+        m._replace(
+            lower_coef=m.lower_coef + rng.normal(size=m.lower_coef.shape),
+            upper_coef=m.upper_coef + rng.normal(size=m.upper_coef.shape),
+        )
+        for m in stack.models
+    ]
+    shared = stack.with_coefficients(models)
+    fresh = PackedBlend(shared)
+    reused = shared.packed_blend
+    assert reused.projection is stack.packed_blend.projection  # not packed again
+    np.testing.assert_array_equal(reused.gains, fresh.gains)
+    for a, b in zip(reused.line(), fresh.line(), strict=True):
+        np.testing.assert_allclose(a, b, rtol=1e-14, atol=0.0)
+    staged, _ = _staged(shared, Z, 2)
+    for a, b in zip(blend(shared, Z, 2), staged, strict=True):
+        np.testing.assert_allclose(a, b, rtol=1e-11, atol=1e-11 * np.abs(b).max())
