@@ -196,22 +196,44 @@ def _pack_line(pack):
     return centers[:, None], softening[:, None], scaled, rule_scale[:, :, None]
 
 
-def _line_ratios(pack, s):
-    """The ratios of Eq. (5) on ``(s - c)² + δ / a²`` (one input), shape
-    (n_models, n_rules_max, n), formed in place in one array."""
+#: Smallest weight sum ``W`` of the unnormalised one-input path trusted: below it
+#: (an input so far from every rule that ``(1 / D)^q`` nears underflow) the ratios
+#: relative to the nearest rule are taken instead.
+_SAFE_TOTAL = 1e-200
+
+
+def _line_distances(pack, s):
+    """``(s - c)² + δ / a²`` (one input), shape (n_models, n_rules_max, n)."""
     centers, softening, _, _ = pack.line()
     D = np.subtract(s, centers)  # (R L, n)
     np.multiply(D, D, out=D)
     D += softening
-    D = D.reshape(*pack.shape, s.size)
+    return D.reshape(*pack.shape, s.size)
+
+
+def _line_ratios(pack, s):
+    """The ratios of Eq. (5) on ``(s - c)² + δ / a²`` (one input), shape
+    (n_models, n_rules_max, n), formed in place in one array."""
+    D = _line_distances(pack, s)
     return membership_ratios(D, pack.exponent, positive=True, overwrite=True)
 
 
 def _line_values(pack, s):
     """The reproduction ``y`` (n, n_models) of the one-input path: each bound's
-    sums ``Σ ρ g [c_0, c_1, 1]`` in one product, then ``Σ_b (N_0 + N_1 s) / W``."""
-    ratios = _line_ratios(pack, s)
-    sums = np.matmul(pack.line()[2], ratios)  # (R, 2 (p + 1), n)
+    sums ``Σ ρ g [c_0, c_1, 1]`` in one product, then ``Σ_b (N_0 + N_1 s) / W``.
+
+    The ratios are taken as ``(1 / D)^q``, without the nearest rule's ``D_min^q``
+    (a factor per sample, which cancels): two passes over samples × rules fewer.
+    Where that leaves a sum too small to trust, the ratios of Eq. (5) are used.
+    """
+    gains = pack.line()[2]
+    weights = _line_distances(pack, s)
+    np.reciprocal(weights, out=weights)
+    if pack.exponent != 1.0:
+        weights = fast_power(weights, pack.exponent)
+    sums = np.matmul(gains, weights)  # (R, 2 (p + 1), n)
+    if not np.all(sums[:, 2::3] >= _SAFE_TOTAL):
+        sums = np.matmul(gains, _line_ratios(pack, s))
     sums = sums.reshape(pack.shape[0], 2, 3, s.size)
     values = sums[:, :, 1] * s
     values += sums[:, :, 0]

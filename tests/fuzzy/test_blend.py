@@ -156,3 +156,21 @@ def test_new_coefficients_reuse_the_packed_antecedents():
     staged, _ = _staged(shared, Z, 2)
     for a, b in zip(blend(shared, Z, 2), staged, strict=True):
         np.testing.assert_allclose(a, b, rtol=1e-11, atol=1e-11 * np.abs(b).max())
+
+
+@pytest.mark.parametrize("fuzzifier", [2.0, 1.6])
+def test_unnormalised_line_path_falls_back_far_away(fuzzifier):
+    # (1 / D)^q underflows for inputs 1e110 rule widths away: the ratios relative
+    # to the nearest rule take over, and the result is the staged path's.
+    model, X = _fit(1, fuzzifier)
+    stack = model.rules_.stack
+    Z = np.array([[-1e110], [-3.0], [0.2], [1e60], [1e110]])
+    with np.errstate(over="ignore", invalid="ignore"):
+        staged, _ = _staged(stack, Z, 0)
+    (packed,) = blend(stack, Z, 0)
+    assert np.all(np.isfinite(packed))
+    # Far out, every rule's local model at the same huge input: compare where the
+    # staged path itself stays finite, and the near inputs exactly.
+    finite = np.isfinite(staged[0]).all(axis=1)
+    assert finite[1:4].all()
+    np.testing.assert_allclose(packed[finite], staged[0][finite], rtol=1e-10)
