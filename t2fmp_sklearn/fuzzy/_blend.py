@@ -402,8 +402,13 @@ def _packed_block(pack, X, order, ratios=True):
     n_models = pack.shape[0]
     n_inputs = X.shape[1]
     line = pack.line()
-    if line is not None and order == 0 and not ratios:
-        return [_line_values(pack, X[:, 0])], None
+    if line is not None and order == 0:
+        # The values the same way whatever else is asked (a model reproduces
+        # alike in every stack); the ratios of the memberships apart.
+        values = [_line_values(pack, X[:, 0])]
+        if not ratios:
+            return values, None
+        return values, _line_ratios(pack, X[:, 0]) * line[3]
     if line is not None:
         terms, gains = _line_terms(pack, X[:, 0], order)
     else:
