@@ -1,10 +1,11 @@
 """The divergence-smoothness trade of via-point modulation: sweeps and fronts.
 
-Each method is modulated through the same via-points with a sweep of the knob that
-trades divergence for smoothness: the T2FMP's ``smoothing`` (``via_coef="smooth"``)
-and ``via_width`` (``via_coef="global"``), KMP's kernel parameter ``γ`` (refitted
-at each value, as a multiple of its data-scaled default), ProMP's via-point
-variance (a multiple of the squared extent). Each setting gives one point (Em,
+Each method is modulated through the same via-points with a sweep of the knobs that
+trade divergence for smoothness: the T2FMP's ``smoothing`` (``via_coef="smooth"``)
+and ``via_width`` (``via_coef="global"``), and its number of rules (refitted, the
+counterpart of a kernel width); KMP's kernel parameter ``γ`` (refitted at each
+value, as a multiple of its data-scaled default); ProMP's via-point variance (a
+multiple of the squared extent). Each setting gives one point (Em,
 RMS jerk); a method's front is its set of points that no other point of the same
 method beats in both.
 
@@ -41,6 +42,15 @@ T2FMP_SWEEP = {
 }
 T2FMP_DEFAULT = "smooth, smoothing=0.1 (default)"
 
+#: Rule counts of the refitted T2FMP (the default's is the benchmark's), each
+#: modulated with these ``smoothing`` values: the rules' width is the T2FMP's
+#: counterpart of KMP's kernel width.
+T2FMP_RULES = (4, 6, 14, 20, 28, 40)
+T2FMP_RULE_SMOOTHING = (0.0, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0)
+#: The smaller sweep of ``--quick``.
+QUICK_RULES = (6, 20)
+QUICK_RULE_SMOOTHING = (0.0, 0.1, 1.0)
+
 #: KMP's γ as multiples of its data-scaled default.
 KMP_GAMMA_FACTORS = (0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0)
 
@@ -64,6 +74,11 @@ def front_mask(points):
     return ~beaten.any(axis=1)
 
 
+def _beaten_by(points, i):
+    """Which points beat point ``i`` in both coordinates."""
+    return np.all(points <= points[i], axis=1) & np.any(points < points[i], axis=1)
+
+
 def dominated_fraction(ours, theirs):
     """Fraction of the points ``theirs`` that some point of ``ours`` matches or
     beats in both coordinates."""
@@ -83,7 +98,7 @@ def _point(learned, modulated, times, fine):
     return em, rms_jerk(path, fine), rms_jerk(change, fine)
 
 
-def sweep_rows(fitted, X, y, groups, via, extent, seed):
+def sweep_rows(fitted, X, y, groups, via, extent, quick=False):
     """One row per (method, setting): Em, RMS jerk, via error.
 
     Parameters
@@ -94,7 +109,8 @@ def sweep_rows(fitted, X, y, groups, via, extent, seed):
     X, y, groups : the demonstrations of the letter.
     via : tuple (inputs, outputs)
     extent : float
-    seed : int
+    quick : bool, default=False
+        The smaller sweep of the rule counts.
 
     Returns
     -------
@@ -126,6 +142,18 @@ def sweep_rows(fitted, X, y, groups, via, extent, seed):
         base.set_params(**defaults)
         value = params.get("smoothing", params.get("via_width"))
         add("T2FMP", setting, base.estimator_, modulated, value)
+    rule_counts, smoothings = (
+        (QUICK_RULES, QUICK_RULE_SMOOTHING)
+        if quick
+        else (T2FMP_RULES, T2FMP_RULE_SMOOTHING)
+    )
+    for n_rules in rule_counts:
+        refit = clone(base).set_params(estimator__n_clusters=n_rules)
+        refit.fit(X, y, groups=groups)
+        for smoothing in smoothings:
+            modulated = refit.set_params(smoothing=smoothing).modulate(*via)
+            setting = f"{n_rules} rules, smoothing={smoothing:g}"
+            add("T2FMP", setting, refit.estimator_, modulated, smoothing)
     kmp = fitted["KMP"]
     for factor in KMP_GAMMA_FACTORS:
         refit = clone(kmp).set_params(gamma=factor * kmp.gamma_).fit(X, y)
@@ -168,9 +196,12 @@ def front_summary(rows, jerk="change RMS jerk"):
             entry[f"{other} front dominated (share)"] = share
             entry[f"T2FMP dominates {other}"] = share == 1.0
         entry["default on T2FMP front"] = bool(on_front[default])
-        entry["T2FMP settings off its front"] = (
-            ", ".join(t2fmp.setting[~on_front]) or "-"
-        )
+        entry["T2FMP settings on its front"] = f"{on_front.sum()} of {on_front.size}"
+        if not on_front[default]:
+            beaten = _beaten_by(points["T2FMP"], default)
+            entry["default beaten by"] = ", ".join(t2fmp.setting[beaten])
+        else:
+            entry["default beaten by"] = "-"
         out.append(entry)
     return pd.DataFrame(out).set_index(["source", "letter"])
 

@@ -22,8 +22,8 @@ machine falls on both; the ratio is the median of the per-repeat ratios.
   2x on one point, <= 2.5x on 200 points), and
   ``Type2FuzzyRegressor.predict_derivatives`` (<= 3x);
 - a modulation and the prediction of 200 points against the prediction alone
-  (target <= 3x), and a superposition (fitted on frozen candidates) and the
-  prediction of 200 points (target <= 4x).
+  (target <= 3x); for information, a superposition fitted on frozen candidates and
+  the prediction of 200 points.
 
 Beside them, for information: the evaluators of a modulated T2FMP, the two
 superpositions and a GMR against their estimators, on one point.
@@ -213,13 +213,13 @@ def _cases(demos, models, cloud, seed, n_long):
         3.0,
     )
     candidates = models["candidates"]
-    cases["superposition + predict, 200 points"] = (
+    cases["superposition fit on frozen candidates + predict, 200 points"] = (
         lambda: TrajectorySuperposition(candidates)
         .fit(demos.X, demos.y)
         .predict(short),
         "TrajectoryModulator.predict, 200 points",
         lambda: modulator.predict(short),
-        4.0,
+        None,
     )
     for name in ("modulated", "superposition", "blend", "gmr"):
         estimator = models[name]

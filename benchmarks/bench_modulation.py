@@ -264,6 +264,8 @@ def speed_rows(base, X, via, args, rounds, timing):
         for u in range(3)
     ]
     superposition = TrajectorySuperposition(candidates).fit(X, primitive.predict(X))
+    blend = TrajectorySuperposition(candidates, method="priority")
+    blend.fit(X, primitive.predict(X))
     cases = {
         "modulate + predict, 200 points": (
             lambda: base.modulate(*via).predict(times),
@@ -277,6 +279,11 @@ def speed_rows(base, X, via, args, rounds, timing):
         ),
         "superposition of 3 candidates, 200 points": (
             lambda: superposition.predict(times),
+            lambda: primitive.predict(times),
+            4.0,
+        ),
+        "superposition of 3 candidates, method='priority', 200 points": (
+            lambda: blend.predict(times),
             lambda: primitive.predict(times),
             4.0,
         ),
@@ -422,7 +429,7 @@ def superposition_rows(base, X, y, extent, timing):
                 "RMS jerk / one modulation": result.jerk / single.jerk,
                 "peak speed / candidates'": _peak_speed(superposition, fine)
                 / max(_peak_speed(c, fine) for _, c in members),
-                "superposition + predict / predict": interleaved_ratio(
+                "fit on the candidates + predict / predict": interleaved_ratio(
                     lambda m=members, d=distance, k=method: TrajectorySuperposition(
                         m, distance=d, method=k
                     )
@@ -558,7 +565,7 @@ def main(args):
                 ]
             sweeps += [
                 {"source": source, "letter": letter, **r}
-                for r in sweep_rows(fitted, X, y, groups, via, extent, args.seed)
+                for r in sweep_rows(fitted, X, y, groups, via, extent, args.quick)
             ]
     results = pd.DataFrame(results)
     summary = summary_table(results)

@@ -29,6 +29,7 @@ Methods: ``T2FMP`` (defaults: calibrated band, robust demonstration weights),
 (``band="paper"``), ``Type-1`` (``membership_spread=0, output_spread=False``, the
 same band and weights), the paper-exact T2FMP and Type-1 (``PAPER_PARAMETERS``),
 ``GMR``, ``KMP`` (defaults relative to the data), ``ProMP`` (movement_primitives),
+``HSMM`` (8 states, hmmlearn),
 ``GMR + MAPIE`` (MAPIE's ``CrossConformalRegressor``, CV+ with
 ``GroupKFold(5)`` over the demonstrations, absolute residual score, one regressor
 per output; extra ``bench``), and ``T2FMP (bad demos dropped)``, the default fitted
@@ -51,7 +52,12 @@ from sklearn.exceptions import ConvergenceWarning
 from sklearn.mixture import GaussianMixture
 
 from t2fmp_sklearn import Type2FuzzyRegressor
-from t2fmp_sklearn.baselines import GMRRegressor, KMPRegressor, ProMPRegressor
+from t2fmp_sklearn.baselines import (
+    GMRRegressor,
+    HSMMRegressor,
+    KMPRegressor,
+    ProMPRegressor,
+)
 from t2fmp_sklearn.fuzzy import PAPER_PARAMETERS, leave_one_out_residuals
 from t2fmp_sklearn.metrics import trajectory_error
 
@@ -98,6 +104,7 @@ METHODS = {
     "GMR": lambda seed: GMRRegressor(N_COMPONENTS, random_state=seed),
     "KMP": lambda seed: KMPRegressor(N_COMPONENTS, random_state=seed),
     "ProMP": lambda seed: ProMPRegressor(),
+    "HSMM": lambda seed: HSMMRegressor(N_COMPONENTS),
     "GMR + MAPIE": None,
     "T2FMP (bad demos dropped)": _t2fmp(),
 }
