@@ -49,6 +49,23 @@ def _positive(kind):
     return parse
 
 
+#: The largest seed NumPy's random generators take.
+_MAX_SEED = 2**32 - 1
+
+
+def _seed(text):
+    """An argparse type: a random seed, an integer from 0 to 2**32 - 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if not 0 <= value <= _MAX_SEED:
+        raise argparse.ArgumentTypeError(
+            f"must be an integer from 0 to {_MAX_SEED}, got {text}"
+        )
+    return value
+
+
 def _via_point(text):
     """An argparse type: ``T,X1,X2,...`` as floats (``nan`` leaves one free)."""
     try:
@@ -104,14 +121,19 @@ def _add_demo(commands):
     )
     demo.set_defaults(run=None, command_parser=demo)
     demo.add_argument("--letter", default="G", choices=LETTERS, help="letter to learn")
-    demo.add_argument("--seed", type=int, default=0, help="random seed")
+    demo.add_argument("--seed", type=_seed, default=0, help="random seed")
     demo.add_argument(
         "--output-dir",
         type=Path,
         default=Path("demo_output"),
-        help="folder of the PNG figures (written when matplotlib is installed)",
+        help="folder of the PNG figures (written when matplotlib is installed) and "
+        "of the model files of the deployment section",
     )
-    demo.add_argument("--no-plots", action="store_true", help="write no figures")
+    demo.add_argument(
+        "--no-plots",
+        action="store_true",
+        help="write no figures (the model files are still written)",
+    )
 
 
 def _add_fit(commands):
@@ -141,7 +163,7 @@ def _add_fit(commands):
         default=None,
         help="align demonstrations recorded at different speeds",
     )
-    fit.add_argument("--seed", type=int, default=0, help="random seed")
+    fit.add_argument("--seed", type=_seed, default=0, help="random seed")
 
 
 def _add_replan(commands):
@@ -201,7 +223,7 @@ def _add_avoid(commands):
         default=2.0,
         help="gain λ of Γ = J / (λ η²); larger is more cautious",
     )
-    avoid.add_argument("--seed", type=int, default=0, help="random seed")
+    avoid.add_argument("--seed", type=_seed, default=0, help="random seed")
 
 
 def _add_export(commands):
@@ -302,7 +324,7 @@ def _add_plot(commands):
         default=20,
         help="fuzzy clusters of --cloud",
     )
-    plot.add_argument("--seed", type=int, default=0, help="random seed of --cloud")
+    plot.add_argument("--seed", type=_seed, default=0, help="random seed of --cloud")
     plot.add_argument(
         "--dpi", type=_positive(int), default=110, help="resolution of a raster image"
     )
@@ -336,15 +358,22 @@ def build_parser():
     return parser
 
 
-def _run_demo(args):
-    from .demo import DemoContext, run_demo
+def demo_context(args):
+    """The :class:`~t2fmp_sklearn.demo.DemoContext` of parsed ``demo`` arguments."""
+    from .demo import DemoContext
 
-    context = DemoContext(
+    return DemoContext(
         letter=args.letter,
         seed=args.seed,
-        output_dir=None if args.no_plots else args.output_dir,
+        output_dir=args.output_dir,
+        plots=not args.no_plots,
     )
-    run_demo(context)
+
+
+def _run_demo(args):
+    from .demo import run_demo
+
+    run_demo(demo_context(args))
     return 0
 
 

@@ -34,19 +34,37 @@ def speed(estimator, t):
 
 @dataclass
 class DemoContext:
-    """Settings shared by the sections and the figures they wrote."""
+    """Settings shared by the sections and the figures they wrote.
+
+    Attributes
+    ----------
+    letter : str
+        The letter the sections learn.
+    seed : int
+        Their random seed.
+    output_dir : Path or None
+        The folder of the figures and of the files a section writes (the model
+        files of the deployment section); None: no figure, and such files go to a
+        temporary folder.
+    plots : bool
+        Whether the figures are drawn (the other files are written either way).
+    written : list of Path
+        The figures written so far.
+    """
 
     letter: str = "G"
     seed: int = 0
     output_dir: Path | None = None
+    plots: bool = True
     written: list = field(default_factory=list)
 
     def figure(self, name, draw):
         """Draw a figure with ``draw(plt)`` and save it as ``<output_dir>/<name>.png``.
 
-        Does nothing when no output folder is set or matplotlib is not installed.
+        Does nothing when no output folder is set, ``plots`` is False or
+        matplotlib is not installed.
         """
-        if self.output_dir is None:
+        if self.output_dir is None or not self.plots:
             return
         try:
             import matplotlib

@@ -11,7 +11,8 @@ from t2fmp_sklearn.export import load_evaluator
 @pytest.fixture(scope="module")
 def section(tmp_path_factory):
     folder = tmp_path_factory.mktemp("demo")
-    return folder, deployment_section(DemoContext(output_dir=folder))
+    # Without figures: the model files are written all the same.
+    return folder, deployment_section(DemoContext(output_dir=folder, plots=False))
 
 
 def test_evaluator_reproduces_every_exported_model(section):
