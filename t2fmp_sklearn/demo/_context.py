@@ -1,14 +1,59 @@
 """What the demonstration sections share: settings, figure writing, speed profiles."""
 
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from ..utils import single_blas_thread
+
 #: The demo's letters have no physical size: their positions are in arbitrary
 #: units, their time in seconds (the figures' axis labels).
 POSITION_UNIT = "a.u."
 TIME_UNIT = "s"
+
+
+def timed(func):
+    """Call ``func()`` with one BLAS thread; its result and wall-clock time.
+
+    The demo's times are taken with one BLAS thread (as in a control loop): the
+    fits and predictions multiply small matrices, for which several BLAS threads
+    cost more in waking and synchronising than they save, the more so on a busy
+    machine, and that cost would differ from one model to the next.
+
+    Parameters
+    ----------
+    func : callable
+        Called once without arguments.
+
+    Returns
+    -------
+    result : object
+        What ``func`` returned.
+    seconds : float
+    """
+    with single_blas_thread():
+        start = time.perf_counter()
+        result = func()
+        seconds = time.perf_counter() - start
+    return result, seconds
+
+
+def median_time(func, repeat=25):
+    """Median wall-clock time of ``func()`` over ``repeat`` calls, in seconds.
+
+    One call first, not timed (caches, lazy imports); all with one BLAS thread,
+    as :func:`timed`.
+    """
+    with single_blas_thread():
+        func()
+        times = []
+        for _ in range(repeat):
+            start = time.perf_counter()
+            func()
+            times.append(time.perf_counter() - start)
+    return float(np.median(times))
 
 
 def speed(estimator, t):

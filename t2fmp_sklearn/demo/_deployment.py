@@ -8,7 +8,8 @@ import pandas as pd
 
 from ..baselines import GMRRegressor
 from ..export import export_model, load_evaluator
-from ._modulation import _learned, _median_time, _via_points
+from ._context import median_time
+from ._modulation import _learned, _via_points
 
 #: Samples of the trajectory compared between the estimator and its evaluator.
 _N_COMPARED = 2000
@@ -24,8 +25,8 @@ def _compare(name, estimator, path, times):
     extent = float(np.max(np.ptp(expected[0], axis=0)))
     scales = [extent] + [float(np.abs(d).max()) for d in expected[1:]]
     one = times[len(times) // 2 : len(times) // 2 + 1]
-    t_evaluator = _median_time(lambda: evaluator.predict(one), repeat=200)
-    t_estimator = _median_time(lambda: estimator.predict(one), repeat=200)
+    t_evaluator = median_time(lambda: evaluator.predict(one), repeat=200)
+    t_estimator = median_time(lambda: estimator.predict(one), repeat=200)
     return name, {
         "file [kB]": path.stat().st_size / 1e3,
         "max |Δξ| / W": float(np.abs(evaluated[0] - expected[0]).max()) / scales[0],

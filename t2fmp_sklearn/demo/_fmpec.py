@@ -14,7 +14,6 @@ References
    Imitation Learning", IEEE Transactions on Robotics.
 """
 
-import time
 import warnings
 
 import numpy as np
@@ -24,7 +23,7 @@ from ..datasets import make_letter_demos, make_point_cloud
 from ..environment import FMPEC, FREE_MARGIN, EnvironmentClassifier, regulation_report
 from ..fuzzy import Type2FuzzyRegressor
 from ..plotting import EnvironmentDisplay
-from ._context import POSITION_UNIT
+from ._context import POSITION_UNIT, timed
 
 #: Rows of the section tables: FMPEC parameters and the colour of the trajectory.
 _VARIANTS = {
@@ -102,19 +101,17 @@ def _regulate(context, X, y, groups, cloud, clean):
     messages : list of str
         Convergence warnings raised.
     """
-    start = time.perf_counter()
-    env = EnvironmentClassifier(20, random_state=context.seed).fit(cloud)
-    fit_time = time.perf_counter() - start
+    env, fit_time = timed(
+        lambda: EnvironmentClassifier(20, random_state=context.seed).fit(cloud)
+    )
     rows, paths, messages, learnt = {}, {}, [], None
     for name, (params, _) in _VARIANTS.items():
         if params is None:
             continue
         fmpec = FMPEC(Type2FuzzyRegressor(8, random_state=context.seed), env, **params)
-        start = time.perf_counter()
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            fmpec.fit(X, y, groups=groups)
-        elapsed = time.perf_counter() - start
+            _, elapsed = timed(lambda fmpec=fmpec: fmpec.fit(X, y, groups=groups))
         messages += [f"{name}: {w.message}" for w in caught]
         if learnt is None:  # the user's T2FMP: the reference of every row
             learnt = fmpec.original_estimator_

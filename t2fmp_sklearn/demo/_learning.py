@@ -1,7 +1,5 @@
 """Demonstration sections: G-K clustering and the T2FMP reproduction (Table IV)."""
 
-import time
-
 import numpy as np
 import pandas as pd
 
@@ -19,7 +17,7 @@ from ..metrics import (
     trajectory_error,
 )
 from ..plotting import TrajectoryDisplay, VelocityProfileDisplay
-from ._context import POSITION_UNIT, TIME_UNIT
+from ._context import POSITION_UNIT, TIME_UNIT, timed
 
 #: The configurations of the reproduction section: the defaults, the type-1 model
 #: (crisp memberships and coefficients), and the paper's printed identification.
@@ -49,9 +47,9 @@ def clustering_section(context):
         context.letter, n_demos=12, random_state=context.seed
     )
     data = np.c_[X[:, 0], y[:, 0]]
-    start = time.perf_counter()
-    gk = GKClustering(n_clusters=8, random_state=context.seed).fit(data)
-    elapsed = time.perf_counter() - start
+    gk, elapsed = timed(
+        lambda: GKClustering(n_clusters=8, random_state=context.seed).fit(data)
+    )
     spread = np.sqrt(np.linalg.eigvalsh(gk.covariances_))
     table = pd.DataFrame(
         {
@@ -134,9 +132,7 @@ def reproduction_section(context):
     models["GMR"] = GMRRegressor(8, random_state=context.seed)
     for name, model in models.items():
         coverage, held_out_error = held_out_band(model, X, y, groups)
-        start = time.perf_counter()
-        model.fit(X, y, groups=groups)
-        elapsed = time.perf_counter() - start
+        _, elapsed = timed(lambda model=model: model.fit(X, y, groups=groups))
         trajectory = model.predict(t)
         fitted[name] = model
         refined = refinement_test(model.predict, t.min(), t.max(), n_points=1000)
@@ -165,7 +161,11 @@ def reproduction_section(context):
     table.index.name = "model"
     notes = (
         f"12 embedded demonstrations of {context.letter}, 8 rules per output (GMR: 8 "
-        "components). Et: mean distance to the demonstrations; held-out Et and "
+        "components). Tc: the time of fit with one BLAS thread (threadpoolctl, as "
+        "every time of the demo: on matrices this small, a second BLAS thread "
+        "costs more in synchronisation than it saves, several times more for "
+        "GMR's fit on a busy machine). Et: mean distance to the demonstrations; "
+        "held-out Et and "
         "held-out 95 % band: leave-one-demonstration-out, the mean distance to the "
         "held-out demonstration and the share of its values within ±1.96σ of "
         "predict(X, return_std=True) (0.95 for a band that means what it says: the "

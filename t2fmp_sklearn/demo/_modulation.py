@@ -7,8 +7,6 @@ outputs over time and the velocity profiles (from the analytic
 ``predict_derivatives``).
 """
 
-import time
-
 import numpy as np
 import pandas as pd
 from sklearn.frozen import FrozenEstimator
@@ -18,7 +16,7 @@ from ..fuzzy import Type2FuzzyRegressor
 from ..metrics import modulation_error, refinement_test, smoothness
 from ..plotting import TrajectoryDisplay, VelocityProfileDisplay
 from ..primitives import TrajectoryModulator, TrajectorySuperposition
-from ._context import POSITION_UNIT, TIME_UNIT, speed
+from ._context import POSITION_UNIT, TIME_UNIT, median_time, speed
 
 # Via-points at these fractions of the duration, off the learned trajectory by
 # _OFFSET of the letter's extent along its normal, on alternating sides.
@@ -52,17 +50,6 @@ def _via_points(times, learned):
     return times[index], learned[index] + offset, extent
 
 
-def _median_time(func, repeat=25):
-    """Median wall-clock time of ``func()`` over ``repeat`` calls, in seconds."""
-    func()
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        func()
-        times.append(time.perf_counter() - start)
-    return float(np.median(times))
-
-
 def _met(inputs, targets, reached, label=""):
     """The columns of a table of points to pass through: where, what, how close."""
     return {
@@ -92,7 +79,7 @@ def modulation_section(context):
     learned_modulator, times, _ = _learned(context)
     learned = learned_modulator.predict(times)
     via_inputs, via_outputs, extent = _via_points(times, learned)
-    elapsed = _median_time(
+    elapsed = median_time(
         lambda: learned_modulator.modulate(via_inputs, via_outputs).predict(times)
     )
     modulator = learned_modulator.modulate(via_inputs, via_outputs)
@@ -174,7 +161,7 @@ def superposition_section(context):
         for u in range(len(keypoint_inputs))
     ]
     superposition = TrajectorySuperposition(candidates).fit(X, y)
-    elapsed = _median_time(lambda: superposition.predict(times))
+    elapsed = median_time(lambda: superposition.predict(times))
     superposed = superposition.predict(times)
     reached = superposition.predict(keypoint_inputs)
     priority = superposition.candidate_memberships(keypoint_inputs)
