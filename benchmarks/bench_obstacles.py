@@ -458,7 +458,7 @@ environment's `score_samples` on the dense path (≥ 1 free); `clearance`: the
 smallest distance to the clean cloud (scene units; the scenes' extent W is about
 4); `max deviation`, `free part moved` (where the learnt path is at least
 {FREE_MARGIN:g} W from the cloud) in % of W; `length ratio`; the refinement test
-(velocity / acceleration ratios, about 4 for a C² path: the DMP's rollout is
+(velocity ratio and acceleration ratio, about 4 for a C² path: the DMP's rollout is
 splined, FMPEC's T2FMP is analytic); RMS acceleration and jerk, and their ratio to
 the learnt path's. Times: `T` is end to end (FMPEC.fit with the T2FMP
 identification; DMP fit + integration with the term), median of the repeats; `T /

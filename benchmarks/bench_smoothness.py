@@ -67,11 +67,11 @@ def measure(model, demos):
     return {
         "Et": trajectory_error(demos.y, trajectory, groups=demos.groups),
         "St": smoothness(trajectory),
-        "v-step ratio": refined.velocity_ratio,
-        "a-step ratio": refined.acceleration_ratio,
+        "velocity ratio": refined.velocity_ratio,
+        "acceleration ratio": refined.acceleration_ratio,
         "RMS acc": refined.acceleration,
         "RMS jerk": refined.jerk,
-        "largest v-step": refined.velocity_step,
+        "largest velocity step": refined.velocity_step,
     }
 
 
@@ -100,8 +100,8 @@ def summary(tables):
     grouped = frame.groupby(level=["components", "method"], sort=False)
     result = pd.DataFrame(
         {
-            "min v-step ratio": grouped["v-step ratio"].min(),
-            "min a-step ratio": grouped["a-step ratio"].min(),
+            "min velocity ratio": grouped["velocity ratio"].min(),
+            "min acceleration ratio": grouped["acceleration ratio"].min(),
             "median acc/GMR": grouped["RMS acc/GMR"].median(),
             "max acc/GMR": grouped["RMS acc/GMR"].max(),
             "median jerk/GMR": grouped["RMS jerk/GMR"].median(),
@@ -111,8 +111,8 @@ def summary(tables):
         }
     )
     result["targets met"] = (
-        (result["min v-step ratio"] >= 2.5)
-        & (result["min a-step ratio"] >= 2.5)
+        (result["min velocity ratio"] >= 2.5)
+        & (result["min acceleration ratio"] >= 2.5)
         & (result["max acc/GMR"] <= 1.2)
         & (result["max jerk/GMR"] <= 2.0)
         & (result["max Et/GMR"] <= 1.0)
@@ -141,13 +141,13 @@ def main(args):
             f"(fewer where the file has fewer); {n_seeds} seed(s) "
             f"({seeds[0]}..{seeds[-1]}), the mean over the seeds. Refinement: the "
             f"largest velocity and acceleration steps on {GRID} and {4 * GRID} "
-            "evenly spaced inputs over the demonstrated time range; `v-step ratio` "
-            "and `a-step ratio` are coarse over fine (about 4 for a C² trajectory, "
-            "near 1 at a jump). `RMS acc`, `RMS jerk`, `largest v-step` on the fine "
-            "grid, by finite differences, in position units per s², s³ and s. "
-            "Ratios to GMR of the same shape and component count. Targets at 8 "
-            "components: ratios >= 2.5, RMS acceleration <= 1.2x and jerk <= 2x "
-            "GMR's, Et <= GMR's.\n\n"
+            "evenly spaced inputs over the demonstrated time range; `velocity "
+            "ratio` and `acceleration ratio` are coarse over fine (about 4 for a C² "
+            "trajectory, near 1 at a jump). `RMS acc`, `RMS jerk`, `largest velocity "
+            "step` on the fine grid, by finite differences, in position units per "
+            "s², s³ and s. Ratios to GMR of the same shape and component count. "
+            "Targets at 8 components: ratios >= 2.5, RMS acceleration <= 1.2x and "
+            "jerk <= 2x GMR's, Et <= GMR's.\n\n"
             "Ablations: `T2FMP, printed clip of Eq. (9)` is the default with "
             "interval='clip'; `T2FMP, no softening` the default with softening=0 "
             "(the memberships of Eq. (15) as printed).\n\n"

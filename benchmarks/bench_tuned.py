@@ -94,8 +94,8 @@ def _quality(model, demos):
     refined = refinement_test(model.predict, query.min(), query.max(), n_points=2000)
     return {
         "Et": trajectory_error(demos.y, model.predict(query), groups=demos.groups),
-        "v-step ratio": refined.velocity_ratio,
-        "a-step ratio": refined.acceleration_ratio,
+        "velocity ratio": refined.velocity_ratio,
+        "acceleration ratio": refined.acceleration_ratio,
         "RMS acc": refined.acceleration,
         "RMS jerk": refined.jerk,
     }

@@ -70,8 +70,8 @@ def alignment_section(context):
         rows[name] = {
             "duration [s]": stop - start,
             "shape error": shape_error(paths[name], mean_path),
-            "a-step ratio": refined.acceleration_ratio,
-            "RMS acc": refined.acceleration,
+            "acceleration ratio": refined.acceleration_ratio,
+            "RMS acceleration": refined.acceleration,
             "RMS jerk": refined.jerk,
         }
     table = pd.DataFrame(rows).T
@@ -84,9 +84,11 @@ def alignment_section(context):
         f"Letter {context.letter}: {_N_TRAIN} demonstrations of {lengths.min()} to "
         f"{lengths.max()} samples at 100 Hz, each at its own varying speed "
         "(make_retimed_demos). Shape error: symmetric mean nearest distance to the "
-        f"mean path of {_N_HELD_OUT} held-out demonstrations. On raw time stamps the "
-        "models average different points of the stroke; aligned by DTW (smooth "
-        "monotone warps) they learn the shape as the synchronised fit does."
+        f"mean path of {_N_HELD_OUT} held-out demonstrations; acceleration ratio: "
+        "the refinement test (how much the largest acceleration step shrinks from "
+        "1 000 to 4 000 time steps, about 4 for a C² trajectory). On raw time "
+        "stamps the models average different points of the stroke; aligned by DTW "
+        "(smooth monotone warps) they learn the shape as the synchronised fit does."
     )
 
     def draw(plt):

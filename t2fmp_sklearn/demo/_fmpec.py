@@ -148,8 +148,8 @@ def _notes(context, table, messages, what):
         "points; W: the learnt path's width; free part: the learnt path at least "
         f"{FREE_MARGIN:g} W from the shape (deviations and lengths against the "
         "user's T2FMP, also for the paper's Step C, which identifies another); "
-        "velocity / acceleration ratio: the refinement test (about 4 for a C² "
-        "trajectory). Step D keeps the shape (a copy scaled by ω about the start)."
+        "velocity ratio and acceleration ratio: the refinement test (about 4 for a "
+        "C² trajectory). Step D keeps the shape (a copy scaled by ω about the start)."
         f"{failed}"
     )
 

@@ -142,9 +142,9 @@ def reproduction_section(context):
             "held-out Et": held_out_error,
             "held-out 95 % band": coverage,
             "St": smoothness(trajectory),
-            "RMS acc": refined.acceleration,
+            "RMS acceleration": refined.acceleration,
             "RMS jerk": refined.jerk,
-            "v-step ratio": refined.velocity_ratio,
+            "velocity ratio": refined.velocity_ratio,
         }
     median = demonstration_median(y, groups)
     rows["pointwise median (Et floor)"] = {
@@ -153,9 +153,9 @@ def reproduction_section(context):
         "held-out Et": np.nan,
         "held-out 95 % band": np.nan,
         "St": smoothness(median),
-        "RMS acc": rms_acceleration(median, t),
+        "RMS acceleration": rms_acceleration(median, t),
         "RMS jerk": rms_jerk(median, t),
-        "v-step ratio": np.nan,
+        "velocity ratio": np.nan,
     }
     table = pd.DataFrame(rows).T
     table.index.name = "model"
@@ -170,11 +170,12 @@ def reproduction_section(context):
         "held-out demonstration and the share of its values within ±1.96σ of "
         "predict(X, return_std=True) (0.95 for a band that means what it says: the "
         "T2FMP's calibrated band; the paper-exact rows draw Eq. (19)); St: the paper's "
-        "smoothness (mean squared step, lower is smoother); RMS acc and RMS jerk of "
-        "the trajectory on 4 000 time steps; v-step ratio: how much the largest "
-        "velocity step shrinks from 1 000 to 4 000 time steps (about 4 for a smooth "
-        "trajectory, about 1 where the velocity jumps, as with the printed clips of "
-        "Eq. (9)). The pointwise geometric median is the smallest Et possible."
+        "smoothness (mean squared step, lower is smoother); RMS acceleration and "
+        "RMS jerk of the trajectory on 4 000 time steps; velocity ratio (the "
+        "refinement test): how much the largest velocity step shrinks from 1 000 to "
+        "4 000 time steps (about 4 for a smooth trajectory, about 1 where the "
+        "velocity jumps, as with the printed clips of Eq. (9)). The pointwise "
+        "geometric median is the smallest Et possible."
     )
 
     def draw(plt):

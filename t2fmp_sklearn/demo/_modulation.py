@@ -68,9 +68,9 @@ def _smoothness_notes(learned, modulated, times):
     return (
         f"RMS acceleration {after.acceleration:.0f} "
         f"(learned {before.acceleration:.0f}), "
-        f"RMS jerk {after.jerk:.3g} (learned {before.jerk:.3g}); refinement ratios "
-        f"{after.velocity_ratio:.2f} (velocity) and {after.acceleration_ratio:.2f} "
-        "(acceleration), 4 for a C² trajectory"
+        f"RMS jerk {after.jerk:.3g} (learned {before.jerk:.3g}); velocity ratio "
+        f"{after.velocity_ratio:.2f} and acceleration ratio "
+        f"{after.acceleration_ratio:.2f} (the refinement test, 4 for a C² trajectory)"
     )
 
 

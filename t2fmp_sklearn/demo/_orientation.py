@@ -23,6 +23,11 @@ from ..plotting import TrajectoryDisplay
 from ..primitives import TrajectoryModulator
 from ._context import POSITION_UNIT
 
+#: The table's columns: the error to held-out demonstrations, and the gap at the
+#: via-poses of a modulation (a different measure, in a column of its own).
+_HELD_OUT = "held-out orientation error (°)"
+_VIA = "via-pose angle (°)"
+
 # Frames drawn along the path, and their length relative to the letter's extent.
 _N_FRAMES = 14
 _FRAME_LENGTH = 0.08
@@ -97,9 +102,8 @@ def orientation_section(context):
     for name, model in (("T2FMP", fuzzy), ("GMR", gmr)):
         poses = model.predict(X_test)
         rows[name] = {
-            "orientation error (°)": np.degrees(
-                geodesic_angle(Y_test[:, 3:], poses[:, 3:]).mean()
-            ),
+            _HELD_OUT: np.degrees(geodesic_angle(Y_test[:, 3:], poses[:, 3:]).mean()),
+            _VIA: np.nan,
             "max |‖q‖-1|": np.abs(np.linalg.norm(poses[:, 3:], axis=1) - 1).max(),
         }
     times = np.unique(X)[:, None]
@@ -110,9 +114,8 @@ def orientation_section(context):
     ).fit(X, Y, groups=groups)
     reached = modulator.predict(via_inputs)
     rows["T2FMP, two via-poses"] = {
-        "orientation error (°)": np.degrees(
-            geodesic_angle(via_poses[:, 3:], reached[:, 3:]).max()
-        ),
+        _HELD_OUT: np.nan,
+        _VIA: np.degrees(geodesic_angle(via_poses[:, 3:], reached[:, 3:]).max()),
         "max |‖q‖-1|": np.abs(np.linalg.norm(reached[:, 3:], axis=1) - 1).max(),
     }
     modulated = modulator.predict(times)
@@ -128,12 +131,12 @@ def orientation_section(context):
             (via_inputs, via_poses),
         ),
     )
-    error = "orientation error (°)"
-    ratio = rows["T2FMP"][error] / rows["GMR"][error]
+    ratio = rows["T2FMP"][_HELD_OUT] / rows["GMR"][_HELD_OUT]
     notes = (
-        "Orientation error: mean geodesic angle to 4 held-out demonstrations (230° "
-        "of yaw, random quaternion signs); for the via-poses, the largest angle "
-        f"at them. T2FMP/GMR error ratio {ratio:.3f}; the rotation vectors reach "
+        f"{_HELD_OUT}: the mean geodesic angle to 4 held-out demonstrations (230° "
+        "of yaw, random quaternion signs); via-pose angle: the largest geodesic "
+        "angle between a via-pose asked and the pose reached at its time. "
+        f"T2FMP/GMR error ratio {ratio:.3f}; the rotation vectors reach "
         f"{fuzzy.transformer_.max_angle_:.0f}° from the mean rotation."
     )
     return "Full poses: a turning tool", pd.DataFrame(rows).T, notes

@@ -13,4 +13,4 @@ def test_the_alignment_section_runs_in_the_demo_and_shows_the_blur_undone():
     assert ratio["T2FMP, time_alignment='dtw'"] <= 1.3
     assert ratio["GMR, aligned"] <= 1.3
     assert table.loc["T2FMP, time_alignment='dtw'", "shape / GMR raw"] <= 0.25
-    assert (table["a-step ratio"] > 3.0).all()
+    assert (table["acceleration ratio"] > 3.0).all()
