@@ -200,12 +200,30 @@ def test_every_public_estimator_has_check_parameters():
         )
 
 
+# Checks whose data make an estimator warn, by class and check: the warning's
+# category and message. The checks' random quaternions include one close to 180°
+# from their mean rotation, where the tangent chart breaks.
+_EXPECTED_WARNINGS = {
+    ("QuaternionTangentSpace", "check_n_features_in_after_fitting"): (
+        UserWarning,
+        "from the mean rotation",
+    ),
+}
+
+
 # The checks fit on data without demonstrations and without repeated inputs: the
 # T2FMP's warning that Eq. (8) then gives Δμ = 0 is expected here, once per fit.
 @pytest.mark.filterwarnings("ignore:membership_spread='auto' without groups")
 @parametrize_with_checks(list(_instances()), expected_failed_checks=_expected_failures)
 def test_sklearn_compatible_estimator(estimator, check):
-    check(estimator)
+    name = getattr(check, "func", check).__name__
+    expected = _EXPECTED_WARNINGS.get((type(estimator).__name__, name))
+    if expected is None:
+        check(estimator)
+        return
+    category, message = expected
+    with pytest.warns(category, match=message):
+        check(estimator)
 
 
 @pytest.mark.parametrize("cls", public_estimators(), ids=lambda c: c.__name__)

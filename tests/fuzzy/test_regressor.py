@@ -269,8 +269,15 @@ def test_convergence_warning_names_the_output(letter):
     model = Type2FuzzyRegressor(
         6, clusterer=GKClustering(max_iter=1), random_state=0
     )
-    with pytest.warns(ConvergenceWarning, match="output 1 of Type2FuzzyRegressor"):
+    with pytest.warns(ConvergenceWarning) as caught:
         model.fit(X, y, groups=groups)
+    named = {
+        output
+        for output in range(y.shape[1])
+        for warning in caught
+        if f"output {output} of Type2FuzzyRegressor" in str(warning.message)
+    }
+    assert named == set(range(y.shape[1]))  # every output, each by its number
 
 
 def test_pickle_clone_and_feature_names(letter):

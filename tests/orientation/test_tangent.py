@@ -78,7 +78,9 @@ def test_degenerate_quaternions_give_finite_output():
     table = np.array(
         [[0.0, 0.0, 0.0, 0.0], [1e-300, 0.0, 0.0, 0.0], [1e300, 1e300, 0.0, 0.0]]
     )
-    tangent = QuaternionTangentSpace([0, 1, 2, 3]).fit(table)
+    # The zero and the huge rows lie 180° from the mean: the chart warns of it.
+    with pytest.warns(UserWarning, match="180.0° from the mean rotation"):
+        tangent = QuaternionTangentSpace([0, 1, 2, 3]).fit(table)
     Xt = tangent.transform(table)
     assert np.all(np.isfinite(Xt))
     back = tangent.inverse_transform(np.array([[1e300, -1e300, 0.0], [0.0, 0, 0]]))
