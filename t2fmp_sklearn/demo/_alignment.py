@@ -16,6 +16,13 @@ from ._context import POSITION_UNIT
 #: Demonstrations learnt, and held out for the mean path the shapes are scored on.
 _N_TRAIN, _N_HELD_OUT = 8, 4
 
+#: The panels of the figure: GMR and the T2FMP under the same handling of time,
+#: rows of the table.
+FIGURE_PANELS = {
+    "raw time": ("GMR, raw time", "T2FMP, raw time"),
+    "aligned by DTW": ("GMR, aligned", "T2FMP, time_alignment='dtw'"),
+}
+
 
 def _fits(context, X, y, groups):
     """The fitted models and the time range each runs on, by row of the table."""
@@ -92,17 +99,22 @@ def alignment_section(context):
     )
 
     def draw(plt):
-        fig, ax = plt.subplots(figsize=(7.5, 6), layout="constrained")
+        fig, axes = plt.subplots(1, 2, figsize=(14, 6), layout="constrained")
         demonstrations = [(X[groups == h], y[groups == h]) for h in range(_N_TRAIN)]
-        for k, name in enumerate(("GMR, raw time", "T2FMP, time_alignment='dtw'")):
-            TrajectoryDisplay(
-                inputs=grids[name],
-                trajectory=paths[name],
-                demonstrations=demonstrations if k == 0 else None,
-                output_unit=POSITION_UNIT,
-                estimator_name=name,
-            ).plot(ax, line_kwargs={"color": f"C{k}"})
-        ax.set_title("Re-timed demonstrations")
+        for ax, (panel, names) in zip(axes, FIGURE_PANELS.items(), strict=True):
+            for k, name in enumerate(names):
+                TrajectoryDisplay(
+                    inputs=grids[name],
+                    trajectory=paths[name],
+                    demonstrations=demonstrations if k == 0 else None,
+                    output_unit=POSITION_UNIT,
+                    estimator_name=name,
+                ).plot(ax, line_kwargs={"color": f"C{k}"})
+            shapes = ", ".join(
+                f"{name.split(',')[0]} {table.loc[name, 'shape error']:.2f}"
+                for name in names
+            )
+            ax.set_title(f"Re-timed demonstrations, {panel}: shape error {shapes}")
         return fig
 
     context.figure("alignment", draw)
