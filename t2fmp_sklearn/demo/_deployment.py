@@ -13,6 +13,8 @@ from ._modulation import _learned, _via_points
 
 #: Samples of the trajectory compared between the estimator and its evaluator.
 _N_COMPARED = 2000
+#: Calls of each one-point time (their median is reported).
+_N_REPEATS = 200
 
 
 def _compare(name, estimator, path, times):
@@ -25,16 +27,26 @@ def _compare(name, estimator, path, times):
     extent = float(np.max(np.ptp(expected[0], axis=0)))
     scales = [extent] + [float(np.abs(d).max()) for d in expected[1:]]
     one = times[len(times) // 2 : len(times) // 2 + 1]
-    t_evaluator = median_time(lambda: evaluator.predict(one), repeat=200)
-    t_estimator = median_time(lambda: estimator.predict(one), repeat=200)
+    step = {  # one control-loop step: positions, and the controller's call
+        name: 1e6 * median_time(call, repeat=_N_REPEATS)
+        for name, call in {
+            "evaluator predict [µs]": lambda: evaluator.predict(one),
+            "evaluator derivatives [µs]": lambda: evaluator.predict_derivatives(
+                one, order=2
+            ),
+            "predict [µs]": lambda: estimator.predict(one),
+            "derivatives [µs]": lambda: estimator.predict_derivatives(one, order=2),
+        }.items()
+    }
     return name, {
         "file [kB]": path.stat().st_size / 1e3,
         "max |Δξ| / W": float(np.abs(evaluated[0] - expected[0]).max()) / scales[0],
         "max |Δ velocity| / max": _relative(evaluated[1], expected[1], scales[1]),
         "max |Δ acceleration| / max": _relative(evaluated[2], expected[2], scales[2]),
-        "evaluator, 1 point [µs]": 1e6 * t_evaluator,
-        "predict, 1 point [µs]": 1e6 * t_estimator,
-        "evaluator / predict": t_evaluator / t_estimator,
+        **step,
+        "derivatives / predict (evaluator)": (
+            step["evaluator derivatives [µs]"] / step["evaluator predict [µs]"]
+        ),
     }
 
 
@@ -69,8 +81,10 @@ def deployment_section(context):
         "read with allow_pickle=False) and read back by load_evaluator, which needs "
         "NumPy alone. Differences to the estimator's predict_derivatives over "
         f"{_N_COMPARED} inputs, relative to the trajectory's extent W and to the "
-        "largest velocity and acceleration; times are medians of 200 one-point "
-        "calls (a control-loop step), the estimator's including its input "
-        "validation."
+        f"largest velocity and acceleration. Times: medians of {_N_REPEATS} "
+        "one-point calls (a control-loop step) with one BLAS thread; predict gives "
+        "the position, derivatives is predict_derivatives(X, order=2), the "
+        "controller's call (position, velocity and acceleration); the estimator's "
+        "times include its input validation."
     )
     return "Deployment: model file and NumPy-only evaluator", table, notes

@@ -47,3 +47,21 @@ def test_without_an_output_folder_nothing_is_left_behind(tmp_path, monkeypatch):
     title, table, notes = deployment_section(DemoContext())
     assert "Deployment" in title and "allow_pickle=False" in notes
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_controllers_call_is_timed_beside_predict(section):
+    _, (_, table, notes) = section
+    times = table[
+        [
+            "evaluator predict [µs]",
+            "evaluator derivatives [µs]",
+            "predict [µs]",
+            "derivatives [µs]",
+        ]
+    ].to_numpy()
+    assert np.all(np.isfinite(times)) and np.all(times > 0)
+    np.testing.assert_allclose(
+        table["derivatives / predict (evaluator)"],
+        table["evaluator derivatives [µs]"] / table["evaluator predict [µs]"],
+    )
+    assert "predict_derivatives(X, order=2)" in notes
