@@ -16,6 +16,7 @@ import platform
 import shlex
 import subprocess
 import sys
+import tempfile
 import time
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
@@ -624,7 +625,8 @@ def make_parser(description=None):
     Returns
     -------
     parser : argparse.ArgumentParser
-        With ``--quick``, ``--seed`` and ``--output-dir``.
+        With ``--quick``, ``--seed`` and ``--output-dir`` (None when not given:
+        see :func:`output_folder`).
     """
     parser = argparse.ArgumentParser(description=description)
     parser.add_argument(
@@ -633,14 +635,43 @@ def make_parser(description=None):
     )
     parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     parser.add_argument(
-        "--output-dir", type=Path, default=DEFAULT_OUTPUT_DIR,
-        help="folder of the results files (default benchmarks/results)",
+        "--output-dir", type=Path, default=None,
+        help="folder of the results files (default benchmarks/results; with "
+        "--quick, a new temporary folder, printed)",
     )
     return parser
 
 
+def output_folder(args):
+    """The folder of a run's results files.
+
+    ``--output-dir`` when given; else :data:`DEFAULT_OUTPUT_DIR` for a full run,
+    and a new temporary folder (its path printed) for a ``--quick`` run, so that
+    quick numbers never overwrite the committed results.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        With ``output_dir`` (None when not given) and ``quick``.
+
+    Returns
+    -------
+    folder : pathlib.Path
+    """
+    if args.output_dir is not None:
+        return Path(args.output_dir)
+    if not args.quick:
+        return DEFAULT_OUTPUT_DIR
+    folder = Path(tempfile.mkdtemp(prefix="t2fmp-benchmarks-quick-"))
+    print(f"--quick without --output-dir: results written to {folder}", flush=True)
+    return folder
+
+
 def run_main(main, *, description=None, add_arguments=None, argv=None):
     """Parse the common flags, then call ``main(args)`` and exit with its code.
+
+    ``args.output_dir`` is the folder of :func:`output_folder`: a ``--quick`` run
+    without ``--output-dir`` writes to a new temporary folder.
 
     Parameters
     ----------
@@ -666,6 +697,7 @@ def run_main(main, *, description=None, add_arguments=None, argv=None):
     if add_arguments is not None:
         add_arguments(parser)
     args = parser.parse_args(argv)
+    args.output_dir = output_folder(args)
     code = main(args) or 0
     if argv is None:
         sys.exit(code)

@@ -6,7 +6,9 @@ its own process with this interpreter, passing ``--quick``, ``--seed`` and
 runs past ``--timeout``) or writes no ``.md`` and ``.csv`` results. The summary
 (script, seconds, exit code, files written) is printed and written as
 ``run_all.md``/``run_all.csv`` beside the results; the exit code is 1 when any
-script failed.
+script failed. With ``--quick`` and no ``--output-dir``, every script writes into
+one new temporary folder, printed at the start and the end, never into
+``benchmarks/results``.
 
 The children get the repository root prepended to ``PYTHONPATH`` (so a source
 checkout needs no install) and ``MPLBACKEND=Agg`` unless it is set; thread
@@ -182,6 +184,7 @@ def main(args):
     writer.write()
     print(dataframe_to_markdown(table, float_format="{:.1f}"))
     print(f"\n{len(scripts)} scripts, {total:.1f} s, {len(failed)} failed")
+    print(f"Results: {output_dir}")
     return 1 if failed else 0
 
 

@@ -3,6 +3,7 @@
 import doctest
 import importlib
 import sys
+import tempfile
 import time
 from datetime import datetime
 from pathlib import Path
@@ -255,3 +256,22 @@ def test_run_main_common_and_extra_flags(harness, tmp_path):
     harness.run_main(main, argv=[])
     assert seen["quick"] is False and seen["seed"] == 0
     assert seen["output_dir"] == BENCHMARKS_DIR / "results"
+
+
+def test_a_quick_run_writes_to_a_new_temporary_folder(
+    harness, tmp_path, monkeypatch, capsys
+):
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    seen = []
+    harness.run_main(lambda args: seen.append(args.output_dir), argv=["--quick"])
+    harness.run_main(lambda args: seen.append(args.output_dir), argv=["--quick"])
+    first, second = seen
+    assert first.is_dir() and first.parent == tmp_path
+    assert second != first  # a fresh folder per run
+    assert str(first) in capsys.readouterr().out
+    # Given explicitly, the folder is kept, quick or not; full runs keep the default.
+    harness.run_main(
+        lambda args: seen.append(args.output_dir),
+        argv=["--quick", "--output-dir", str(tmp_path / "mine")],
+    )
+    assert seen[-1] == tmp_path / "mine"

@@ -8,6 +8,7 @@ Markdown and CSV files, through ``benchmarks/run_all.py`` as a user would run it
 import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import pandas as pd
@@ -84,3 +85,52 @@ def test_run_all_reports_a_failing_script(tmp_path):
     silent.write_text("pass\n", encoding="utf-8")
     row, _ = run_all.run_script(silent, [], tmp_path, timeout=60)
     assert row["status"].startswith("FAIL (no .md and .csv")
+
+
+def _results_snapshot():
+    """Size and modification time of every committed results file."""
+    folder = BENCHMARKS_DIR / "results"
+    return {
+        path.name: (path.stat().st_size, path.stat().st_mtime_ns)
+        for path in folder.iterdir()
+    }
+
+
+def test_run_all_quick_without_output_dir_leaves_the_results_untouched(
+    tmp_path, monkeypatch, capsys
+):
+    # run_all's plumbing on a stand-in script (the real ones take minutes): it
+    # writes its results into the folder given by --output-dir.
+    sys.path.insert(0, str(BENCHMARKS_DIR))
+    try:
+        import _harness
+        import run_all
+    finally:
+        sys.path.remove(str(BENCHMARKS_DIR))
+    script = tmp_path / "bench_stand_in.py"
+    script.write_text(
+        "import sys\nfrom pathlib import Path\n"
+        "folder = Path(sys.argv[sys.argv.index('--output-dir') + 1])\n"
+        "assert '--quick' in sys.argv\n"
+        "(folder / 'stand_in.md').write_text('Mode: quick')\n"
+        "(folder / 'stand_in.csv').write_text('a\\n1\\n')\n",
+        encoding="utf-8",
+    )
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(scratch))
+    monkeypatch.setattr(run_all, "discover", lambda only=None: [script])
+    before = _results_snapshot()
+    code = _harness.run_main(
+        run_all.main, add_arguments=run_all.add_arguments, argv=["--quick"]
+    )
+    assert code == 0
+    assert _results_snapshot() == before
+    (folder,) = scratch.iterdir()  # the one temporary folder of the run
+    assert sorted(p.name for p in folder.iterdir()) == [
+        "run_all.csv",
+        "run_all.md",
+        "stand_in.csv",
+        "stand_in.md",
+    ]
+    assert str(folder) in capsys.readouterr().out
