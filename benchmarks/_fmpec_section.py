@@ -447,12 +447,14 @@ default) and the paper's Step C (re-identification on the demonstrations, on a c
 with the printed memberships and local consequents). Every measure is against the
 user's learnt T2FMP (the default fit), sampled on 2001 inputs: `certified min Γ`
 is FMPEC's certificate along the whole path (≥ 1: free, between evaluation inputs
-too), `clearance` the smallest distance to the clean cloud (kd-tree), `free part
-moved` the largest deviation where the learnt path is at least {FREE_MARGIN:g} W from
-the clean cloud, `length ratio` and `self-crossings` (in the plane of the learnt
-path) against the learnt path, `velocity ratio` and `acceleration ratio` the
-refinement test (1000 and 4000 points: about 4 for a C² trajectory, about 1 with
-velocity jumps), RMS acceleration and jerk on the fine grid. `T FMPEC` is
+too), `clearance` the smallest distance to the clean cloud (kd-tree) of a path free
+by Γ and minus its penetration depth into Γ < 1 otherwise (`signed_clearance`,
+negative for a colliding path), `free part moved` the largest deviation where the
+learnt path is at least {FREE_MARGIN:g} W from the clean cloud, `length ratio` and
+`self-crossings` (in the plane of the learnt path) against the learnt path,
+`velocity ratio` and `acceleration ratio` the refinement test (1000 and 4000 points:
+about 4 for a C² trajectory, about 1 with velocity jumps), RMS acceleration and jerk
+on the fine grid. `T FMPEC` is
 `FMPEC.fit` end to end (T2FMP identification included), median of the repeats after
 a warm-up; `Tc` the T2FMP identification alone. One BLAS/OpenMP thread (`--threads`)."""
 

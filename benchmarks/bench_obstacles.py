@@ -455,11 +455,13 @@ OWN learnt path (FMPEC: the learnt T2FMP; DMP: the DMP without coupling), both
 sampled on 2001 inputs: `learnt: certified min Γ` of that learnt path (< 1: it
 collides); `free (certified)` and `certified min Γ`; `min Γ (2001 inputs)`: the
 environment's `score_samples` on the dense path (≥ 1 free); `clearance`: the
-smallest distance to the clean cloud (scene units; the scenes' extent W is about
-4); `max deviation`, `free part moved` (where the learnt path is at least
-{FREE_MARGIN:g} W from the cloud) in % of W; `length ratio`; the refinement test
-(velocity ratio and acceleration ratio, about 4 for a C² path: the DMP's rollout is
-splined, FMPEC's T2FMP is analytic); RMS acceleration and jerk, and their ratio to
+smallest distance to the clean cloud of a path free by Γ, minus the penetration
+depth into Γ < 1 of a colliding one (`signed_clearance`; scene units; the scenes'
+extent W is about 4); `max deviation`, `free part moved` (where the learnt path is
+at least {FREE_MARGIN:g} W from the cloud) in % of W; `length ratio`; the refinement
+test (velocity ratio and acceleration ratio, about 4 for a C² path: the DMP's
+rollout is splined, FMPEC's T2FMP is analytic); RMS acceleration and jerk, and their
+ratio to
 the learnt path's. Times: `T` is end to end (FMPEC.fit with the T2FMP
 identification; DMP fit + integration with the term), median of the repeats; `T /
 Tc` relative to the method's own learnt fit (T2FMP identification; DMP fit) in the

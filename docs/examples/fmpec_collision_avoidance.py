@@ -18,11 +18,12 @@ Step D (keep the shape), and, for comparison, the paper's Step C:
 
 Prints one line per scene and mode: iterations, whether the whole path is
 certified free (between its evaluation inputs too), its certified min Γ (>= 1:
-free), its clearance (smallest distance to the shape's points, the outliers
-excluded), how far the learnt path moved where it is clearly free (at least a
-fifth of its width from the shape, in % of the width; a scaled copy with Step D
-moves everywhere) and the time of ``FMPEC.fit`` (T2FMP included). Runs in a few
-seconds with no arguments and needs no data files.
+free), its clearance (``signed_clearance``: the smallest distance to the shape's
+points, the outliers excluded, of a path free by Γ; minus the penetration depth of a
+colliding path, as the original's), how far the learnt path moved where it is
+clearly free (at least a fifth of its width from the shape, in % of the width; a
+scaled copy with Step D moves everywhere) and the time of ``FMPEC.fit`` (T2FMP
+included). Runs in a few seconds with no arguments and needs no data files.
 
 Set ``T2FMP_EXAMPLES_PLOT=1`` (with matplotlib installed) to also draw the 2-D
 scene: the cloud, the boundary Γ = 1 and the trajectories.
@@ -37,7 +38,7 @@ from scipy.spatial import cKDTree
 
 from t2fmp_sklearn import Type2FuzzyRegressor
 from t2fmp_sklearn.datasets import make_letter_demos, make_point_cloud
-from t2fmp_sklearn.environment import FMPEC, EnvironmentClassifier
+from t2fmp_sklearn.environment import FMPEC, EnvironmentClassifier, signed_clearance
 
 #: Modes: label -> FMPEC parameters.
 MODES = {
@@ -84,7 +85,6 @@ def regulate(name, scene, modes=tuple(MODES)):
     """Fit the environment, then FMPEC in each mode; print one row per mode."""
     X, y, groups, cloud, clean, origin = scene
     env = EnvironmentClassifier(n_clusters=20, gain=2.0, random_state=0).fit(cloud)
-    tree = cKDTree(clean)
     dense = np.linspace(X.min(), X.max(), 2001)[:, None]
     results, learnt = {}, None
     for mode in modes:
@@ -104,12 +104,12 @@ def regulate(name, scene, modes=tuple(MODES)):
             print(
                 f"{name:7s} {'original':>8s} {'':>5s} {'':>5s} "
                 f"{env.score_samples(learnt).min():6.2f} "
-                f"{tree.query(learnt)[0].min():9.3f}"
+                f"{signed_clearance(env, learnt, clean):9.3f}"
             )
         path = fmpec.predict(dense)
         print(
             f"{name:7s} {mode:>8s} {fmpec.n_iter_:5d} {fmpec.converged_!s:>5s} "
-            f"{fmpec.min_score_:6.2f} {tree.query(path)[0].min():9.3f} "
+            f"{fmpec.min_score_:6.2f} {signed_clearance(env, path, clean):9.3f} "
             f"{free_part_moved(learnt, path, clean):8.2f} {1e3 * elapsed:7.0f}"
         )
         results[mode] = fmpec

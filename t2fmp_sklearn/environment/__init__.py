@@ -13,7 +13,7 @@ __getattr__, __dir__, __all__ = attach(
     {
         "._classifier": ["EnvironmentClassifier", "distance_losses"],
         "._fmpec": ["FMPEC", "FMPECConvergenceWarning"],
-        "._path_metrics": ["FREE_MARGIN", "regulation_report"],
+        "._path_metrics": ["FREE_MARGIN", "regulation_report", "signed_clearance"],
         "._planes": ["CollisionPlane"],
     },
 )

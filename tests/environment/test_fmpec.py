@@ -655,6 +655,7 @@ def test_example_prints_free_regulated_trajectories(monkeypatch, capsys):
     for row in rows:
         if row[1] == "original":
             assert float(row[2]) < 1.0  # min Γ: the original collides
+            assert float(row[3]) < 0.0  # its clearance: minus a penetration depth
             continue
         free, min_gamma, clearance, moved = row[3], *map(float, row[4:7])
         assert free == "True" and min_gamma >= 1.0 and clearance > CLEARANCE
@@ -675,6 +676,7 @@ def test_demo_sections_regulate_the_letter(tmp_path):
         assert "FMPEC" in title and "Letter G" in notes
         assert list(table.index) == ["original T2FMP", *rows]
         assert table.loc["original T2FMP", "certified min Γ"] < 1.0
+        assert table.loc["original T2FMP", "clearance"] < 0.0  # it collides
         for row in rows:
             assert table.loc[row, "converged"]
             assert table.loc[row, "certified min Γ"] >= 1.0
