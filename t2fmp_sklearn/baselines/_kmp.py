@@ -12,7 +12,8 @@ editing the database. Notation of [1] (section "Kernelized movement primitives")
   output alike: the block kernel is ``k(s, s') I_O``;
 - ``K = [k(s_i, s_j) I_O]`` (NO × NO), ``Σ = blockdiag(Σ_1, ..., Σ_N)``,
   ``μ = [μ_1; ...; μ_N]``, ``k* = [k(s*, s_1) I_O, ..., k(s*, s_N) I_O]``;
-- KMP mean ``E[ξ(s*)] = k* (K + λ Σ)^-1 μ``;
+- KMP mean ``E[ξ(s*)] = k* (K + λ Σ)^-1 μ``, here of the means relative to
+  the mean training output ``μ̄`` (added back), on centred and scaled inputs;
 - KMP covariance ``D[ξ(s*)] = (N / λ_c) (k(s*, s*) I_O − k* (K + λ_c Σ)^-1 k*ᵀ)``.
 
 Both systems are solved through their Cholesky factors, never through an
@@ -49,6 +50,7 @@ from ._gmr import GMRRegressor
 from ._kmp_math import (
     _FREE_OUTPUT_VARIANCE,
     _free_output_covariances,
+    check_system_size,
     data_scales,
     kmp_covariance,
     kmp_derivatives,
@@ -68,30 +70,35 @@ _FIT_METADATA = (
     "via_covariance_",
     "via_replace_distance_",
     "output_ndim_",
+    "input_offset_",
+    "input_scale_",
+    "output_offset_",
 )
 
 #: The "scale" settings, relative to the squared input scale ``s_x²`` and the
-#: mean output variance ``s_y²`` of the training data (:func:`data_scales`).
-#: On the letters (2 s of time, positions of variance ~20 cm²) they give about
-#: γ = 60, λ = 0.01, λ_c = 50, ε = 1e-6 and 5.8e-4 s.
+#: mean output variance ``s_y²`` of the training data (:func:`data_scales`),
+#: and for λ_c to the number N of reference inputs. On the letters (2 s of
+#: time on 200 reference inputs, positions of variance ~20 cm²) they give
+#: about γ = 60, λ = 0.01, λ_c = 50, ε = 1e-6 and 5.8e-4 s.
 _SCALED = {
     "gamma": 20.0,  # ℓ = 20 / s_x²: a kernel width of 16 % of s_x
     "mean_regularization": 0.2,  # λ = 0.2 / s_y²
-    "covariance_regularization": 1000.0,  # λ_c = 1000 / s_y²
+    "covariance_regularization": 5.0,  # λ_c = 5 N / s_y²
     "via_covariance": 5e-8,  # ε = 5e-8 s_y²
     "via_replace_distance": 1e-3,  # 1e-3 s_x
 }
 
 
-def _scaled_or_given(name, value, input_scale, output_scale):
-    """The value of a "scale"-able setting for data of the given squared scales."""
+def _scaled_or_given(name, value, input_scale, output_scale, n_reference):
+    """The value of a "scale"-able setting for data of the given squared scales
+    and ``n_reference`` reference inputs."""
     if value != "scale":
         return float(value)
     factor = _SCALED[name]
     return {
         "gamma": factor / input_scale,
         "mean_regularization": factor / output_scale,
-        "covariance_regularization": factor / output_scale,
+        "covariance_regularization": factor * n_reference / output_scale,
         "via_covariance": factor * output_scale,
         "via_replace_distance": factor * np.sqrt(input_scale),
     }[name]
@@ -124,8 +131,9 @@ class KMPRegressor(BaselineRegressor):
     with ``n_components`` components is fitted on the joint data ``[X, y]``
     and evaluated at the reference inputs ``s_n``, giving means ``μ_n`` and
     conditional covariances ``Σ_n``. ``predict`` returns the KMP mean
-    ``k* (K + λΣ)^-1 μ`` and, with ``return_std``, the per-output standard
-    deviation of the KMP covariance ``(N/λ_c)(k** − k* (K + λ_c Σ)^-1 k*ᵀ)``,
+    ``μ̄ + k* (K + λΣ)^-1 (μ − μ̄)`` (``μ̄`` the mean training output) and,
+    with ``return_std``, the per-output standard deviation of the KMP
+    covariance ``(N/λ_c)(k** − k* (K + λ_c Σ)^-1 k*ᵀ)``,
     with the Gaussian kernel ``k(s, s') = exp(−ℓ ‖s − s'‖²)`` on every output
     (``k* = [k(s*, s_n) I_O]``). :meth:`modulate` adapts the trajectory to
     via-points and returns a new fitted estimator; :func:`kmp_superpose`
@@ -155,7 +163,10 @@ class KMPRegressor(BaselineRegressor):
         several features: N distinct training inputs at evenly spaced ranks.
         Fit time grows as (N·O)³ and memory as (N·O)² (two N·O × N·O
         factors): with several input features and no common grid, set it to
-        bound N.
+        bound N. ``N·O`` may be at most 8 000 (each factor is then 512 MB),
+        also after :meth:`modulate` appends via-points; ``fit`` refuses larger
+        systems before allocating them (e.g. None on one demonstration of 1e5
+        samples).
     gamma : float or "scale", default="scale"
         Kernel parameter ``ℓ`` of ``k(s, s') = exp(−ℓ ‖s − s'‖²)``, in inverse
         squared input units (the length scale of scikit-learn's ``RBF`` is
@@ -167,8 +178,10 @@ class KMPRegressor(BaselineRegressor):
         ``λ = 0.2 / s_y²`` with ``s_y²`` the mean variance of the training
         outputs (about 0.01 on the letters in cm; the authors use 1).
     covariance_regularization : float or "scale", default="scale"
-        ``λ_c`` of the KMP covariance. "scale": ``λ_c = 1000 / s_y²`` (about
-        50 on the letters; the authors use 60).
+        ``λ_c`` of the KMP covariance. "scale": ``λ_c = 5 N / s_y²`` with N
+        the number of reference inputs (about 50 on the letters' 200 inputs;
+        the authors use 60). Growing with N, it keeps the predicted spread
+        independent of how densely the reference is sampled.
     via_covariance : float or "scale", default="scale"
         Default via-point covariance ``ε``, used as ``ε I_O`` by
         :meth:`modulate`. "scale": ``ε = 5e-8 s_y²`` (about 1e-6 on the
@@ -194,7 +207,8 @@ class KMPRegressor(BaselineRegressor):
     reference_covariances_ : ndarray of shape (n_reference, n_outputs, n_outputs)
         Database covariances ``Σ_n``.
     dual_coef_ : ndarray of shape (n_reference, n_outputs)
-        ``(K + λΣ)^-1 μ``, one row per database entry.
+        ``(K + λΣ)^-1 (μ − μ̄)``, one row per database entry (``μ̄`` is
+        ``output_offset_``).
     mean_cholesky_ : ndarray of shape (n_fitted * n_outputs, \
             n_fitted * n_outputs)
         Upper Cholesky factor R of ``K + λΣ`` (``RᵀR``, point-major) of the
@@ -208,6 +222,13 @@ class KMPRegressor(BaselineRegressor):
         order of the factors (the rest were appended by :meth:`modulate`).
     gamma_, mean_regularization_, covariance_regularization_ : float
         The ``ℓ``, ``λ`` and ``λ_c`` in use (the "scale" ones computed).
+    input_offset_ : ndarray of shape (n_features,)
+        Mean of the training inputs; the kernel sees inputs centred on it.
+    input_scale_ : float
+        ``s_x``; the kernel sees inputs in this unit (with ``ℓ s_x²``).
+    output_offset_ : ndarray of shape (n_outputs,)
+        Mean ``μ̄`` of the training outputs: the KMP regresses the database
+        means relative to it, and tends to it far from the reference.
     via_covariance_, via_replace_distance_ : float
         The ``ε`` and replacement distance in use.
     n_iter_ : int
@@ -229,8 +250,11 @@ class KMPRegressor(BaselineRegressor):
     outputs scales the result alike, up to the GMR's absolute ``reg_covar``).
     They were chosen on the letters, where with them KMP reproduces as GMR
     does (the KMP mean follows its reference closely for a short kernel and a
-    small ``λ``). Far from every reference input the kernel vanishes, so the
-    mean tends to 0 and the standard deviation to ``sqrt(N/λ_c)``. ``fit``
+    small ``λ``). The inputs are centred and scaled and the outputs centred
+    before the kernel regression, so that an offset (``y + 1000``, time from
+    an epoch) or a constant output changes nothing but the offset. Far from
+    every reference input the kernel vanishes, so the mean tends to the mean
+    training output and the standard deviation to ``sqrt(N/λ_c)``. ``fit``
     accepts ``groups`` and ignores them; there is no ``sample_weight``, as
     the GMR reference has none.
 
@@ -310,12 +334,27 @@ class KMPRegressor(BaselineRegressor):
             n_components=self.n_components,
             random_state=check_random_state(self.random_state),
         )
-        self.reference_model_.fit(X, Y)
         scales = data_scales(X, Y)
-        for name in _SCALED:
-            value = _scaled_or_given(name, getattr(self, name), *scales)
-            setattr(self, f"{name}_", value)
         inputs = reference_inputs(X, self.n_reference)
+        check_system_size(inputs.shape[0], Y.shape[1])
+        self.reference_model_.fit(X, Y)
+        for name in _SCALED:
+            value = _scaled_or_given(
+                name, getattr(self, name), *scales, inputs.shape[0]
+            )
+            setattr(self, f"{name}_", value)
+        # The kernel sees centred inputs in units of s_x and the system centred
+        # outputs: the result is the same in any units and offsets.
+        self.input_offset_ = np.mean(X, axis=0)
+        self.input_scale_ = float(np.sqrt(scales[0]))
+        self.output_offset_ = np.mean(Y, axis=0)
+        unit_gamma = self.gamma_ * self.input_scale_**2
+        if not (np.isfinite(unit_gamma) and unit_gamma > 0):
+            raise ValueError(
+                f"gamma={self.gamma_} is out of range for inputs of scale "
+                f"{self.input_scale_:.3g}: gamma * scale**2 must be positive "
+                "and finite."
+            )
         means, covariances = self.reference_model_.predict_distribution(inputs)
         self.n_iter_ = self.reference_model_.n_iter_
         self._set_database(inputs, means, covariances)
@@ -437,24 +476,26 @@ class KMPRegressor(BaselineRegressor):
             ``covariance_cholesky_``, ``factored_rows_`` (the database rows in
             the order of the factors) and ``dual_coef_``.
         """
+        check_system_size(inputs.shape[0], self.n_outputs_)
+        standard, gamma = self._standardized(inputs), self._unit_gamma()
         if fitted is None:
             mean_factor = upper_cholesky(
-                kmp_system(inputs, covariances, self.gamma_, self.mean_regularization_)
+                kmp_system(standard, covariances, gamma, self.mean_regularization_)
             )
             covariance_factor = upper_cholesky(
                 kmp_system(
-                    inputs, covariances, self.gamma_, self.covariance_regularization_
+                    standard, covariances, gamma, self.covariance_regularization_
                 )
             )
             fitted = (mean_factor, covariance_factor, np.arange(inputs.shape[0]))
         system = _edited_system(
             fitted[0],
             self.mean_regularization_,
-            means.reshape(-1, 1),
-            inputs,
+            (means - self.output_offset_).reshape(-1, 1),
+            standard,
             covariances,
             fitted[2],
-            self.gamma_,
+            gamma,
         )
         return {
             "reference_inputs_": inputs,
@@ -486,15 +527,31 @@ class KMPRegressor(BaselineRegressor):
             upper,
             regularization,
             rhs,
-            self.reference_inputs_,
+            self._standardized(self.reference_inputs_),
             self.reference_covariances_,
             self.factored_rows_,
-            self.gamma_,
+            self._unit_gamma(),
+        )
+
+    def _standardized(self, inputs):
+        """Inputs centred and in units of the training inputs' scale ``s_x``."""
+        return (inputs - self.input_offset_) / self.input_scale_
+
+    def _unit_gamma(self):
+        """``ℓ`` for the standardised inputs: ``ℓ s_x²``."""
+        return self.gamma_ * self.input_scale_**2
+
+    def _kernel_rows(self, X):
+        """``k(s*, s_n)`` of validated inputs and the database, (n_samples, N)."""
+        return rbf_kernel(
+            self._standardized(X),
+            self._standardized(self.reference_inputs_),
+            self._unit_gamma(),
         )
 
     def _predict_mean(self, X):
         """KMP mean at validated inputs, shape (n_samples, n_outputs)."""
-        return rbf_kernel(X, self.reference_inputs_, self.gamma_) @ self.dual_coef_
+        return self.output_offset_ + self._kernel_rows(X) @ self.dual_coef_
 
     def _predict_mean_std(self, X):
         """KMP mean and the square root of the diagonal of its covariance."""
@@ -503,15 +560,24 @@ class KMPRegressor(BaselineRegressor):
 
     def _derivatives(self, X, order):
         """Analytic derivatives of the KMP mean (:func:`kmp_derivatives`)."""
-        return kmp_derivatives(
-            X, self.reference_inputs_, self.dual_coef_, self.gamma_, order
+        derivatives = kmp_derivatives(
+            self._standardized(X),
+            self._standardized(self.reference_inputs_),
+            self.dual_coef_,
+            self._unit_gamma(),
+            order,
         )
+        # Back from standardised inputs: d/ds = (1 / s_x) d/du.
+        derivatives[0] = derivatives[0] + self.output_offset_
+        return [
+            values / self.input_scale_**k for k, values in enumerate(derivatives)
+        ]
 
     def _predict_mean_cov(self, X):
         """KMP mean (n_samples, n_outputs) and covariance (n_samples,
         n_outputs, n_outputs) at validated inputs (fused by
         :func:`kmp_superpose`)."""
-        kernel_rows = rbf_kernel(X, self.reference_inputs_, self.gamma_)
+        kernel_rows = self._kernel_rows(X)
         n_reference = self.reference_inputs_.shape[0]
         cov = kmp_covariance(
             kernel_rows,
@@ -519,7 +585,7 @@ class KMPRegressor(BaselineRegressor):
             self.n_outputs_,
             n_reference / self.covariance_regularization_,
         )
-        return kernel_rows @ self.dual_coef_, cov
+        return self.output_offset_ + kernel_rows @ self.dual_coef_, cov
 
     def _fill_free_outputs(self, via_inputs, via_outputs, via_cov):
         """Give the NaN (free) via-outputs the current prediction and no weight."""

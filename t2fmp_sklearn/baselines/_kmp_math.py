@@ -37,9 +37,14 @@ _COVARIANCE_BATCH_ENTRIES = 2**22
 # Eigenvalue floor, relative to the largest eigenvalue, when inverting the
 # (possibly only semi-definite) predicted covariances of a superposition.
 _EIGENVALUE_RTOL = 1e-12
-# Smallest data scale, relative to the mean square of the data (and to 1): the
-# scale of constant data.
-_SCALE_FLOOR = 1e-12
+# Smallest squared data scale, relative to the largest squared magnitude of the
+# data (a spread of 1e-12 of it, near the float resolution): the scale of
+# constant data. Data that are all zero get the scale 1.
+_SCALE_FLOOR = 1e-24
+#: Largest number of rows ``N·O`` of a KMP system ``K + λΣ`` (N database
+#: entries, O outputs): KMP keeps two dense Cholesky factors of it, of
+#: ``(N·O)²`` float64 entries each, 512 MB each at this limit.
+MAX_SYSTEM_SIZE = 8000
 
 
 def kmp_derivatives(X, inputs, dual_coef, gamma, order=2):
@@ -185,20 +190,75 @@ def _stable_precisions(covariances):
     return np.einsum("...ij,...j,...kj->...ik", vectors, 1.0 / values, vectors)
 
 
+def _column_variances(values):
+    """Variances of the columns of ``values``, computed without overflow.
+
+    The data are divided by their largest magnitude first, so that the squares
+    stay finite; the result overflows to infinity only when the variance
+    itself exceeds the float range.
+    """
+    peak = np.float64(np.max(np.abs(values)))
+    if peak == 0.0:
+        return np.zeros(values.shape[1]), 0.0
+    with np.errstate(over="ignore"):
+        return np.var(values / peak, axis=0) * peak**2, peak
+
+
 def data_scales(X, Y):
     """Squared scales ``(s_x², s_y²)`` of the inputs and the outputs.
 
     ``s_x² = Σ_i Var(X_i)`` is the squared length of the input cloud (``T²/12``
     for time evenly sampled over [0, T]); ``s_y² = mean_o Var(Y_o)`` the mean
-    output variance. Each is floored at 1e-12 times the mean square of its
-    data (and at 1e-12), so that constant data give finite "scale" settings.
-    X is (n_samples, n_features) and Y (n_samples, n_outputs).
+    output variance. Each is floored at 1e-24 times the largest squared
+    magnitude of its data (1 for data that are all zero), so that constant
+    data give finite "scale" settings in any units. X is (n_samples,
+    n_features) and Y (n_samples, n_outputs).
+
+    Raises
+    ------
+    ValueError
+        If a squared scale overflows the float range (data beyond about
+        1e154 in magnitude).
     """
     scales = []
-    for values, variance in (
-        (X, np.sum(np.var(X, axis=0))),
-        (Y, np.mean(np.var(Y, axis=0))),
-    ):
-        floor = _SCALE_FLOOR * max(1.0, float(np.mean(values**2)))
-        scales.append(max(float(variance), floor))
+    for name, values, reduce in (("X", X, np.sum), ("y", Y, np.mean)):
+        variances, peak = _column_variances(values)
+        with np.errstate(over="ignore"):
+            floor = _SCALE_FLOOR * peak**2 if peak > 0 else np.float64(1.0)
+            scale = float(max(reduce(variances), floor))
+        if not np.isfinite(scale):
+            raise ValueError(
+                f"The squared scale of {name} overflows (values up to {peak:.3g}); "
+                f"rescale {name} (e.g. divide it by its largest magnitude)."
+            )
+        scales.append(scale)
     return tuple(scales)
+
+
+def check_system_size(n_reference, n_outputs):
+    """Refuse a KMP system too large to factorise, before it is allocated.
+
+    ``K + λΣ`` has ``N·O`` rows and KMP keeps two dense Cholesky factors of
+    it, each of ``(N·O)²`` float64 entries.
+
+    Parameters
+    ----------
+    n_reference : int
+        Number N of database entries.
+    n_outputs : int
+        Number O of outputs.
+
+    Raises
+    ------
+    ValueError
+        If ``N·O`` exceeds :data:`MAX_SYSTEM_SIZE`.
+    """
+    size = n_reference * n_outputs
+    if size > MAX_SYSTEM_SIZE:
+        gib = 2 * size**2 * 8 / 2**30
+        raise ValueError(
+            f"The KMP system would have {n_reference} entries x {n_outputs} "
+            f"outputs = {size} rows (two dense factors of {gib:.3g} GiB); at most "
+            f"{MAX_SYSTEM_SIZE} rows are allowed. Set n_reference to at most "
+            f"{MAX_SYSTEM_SIZE // n_outputs}, or use fewer via-points."
+        )

@@ -51,12 +51,14 @@ def _naive_kmp(kmp, query):
                 inputs[i], inputs[j]
             ) * np.eye(n_out)
         sigma[i * n_out : (i + 1) * n_out, i * n_out : (i + 1) * n_out] = covs[i]
-    mu = means.reshape(-1)
+    # The means relative to the mean training output, which is added back.
+    offset = kmp.output_offset_
+    mu = (means - offset).reshape(-1)
     out_means, out_covs = [], []
     for s in query:
         k_star = np.hstack([kern(s, inputs[n]) * np.eye(n_out) for n in range(n_ref)])
         out_means.append(
-            k_star @ np.linalg.solve(K + kmp.mean_regularization_ * sigma, mu)
+            offset + k_star @ np.linalg.solve(K + kmp.mean_regularization_ * sigma, mu)
         )
         inner = k_star @ np.linalg.solve(
             K + kmp.covariance_regularization_ * sigma, k_star.T
@@ -123,11 +125,11 @@ def test_std_shapes_and_far_field(letter):
     mean, std = kmp.predict(X[:10], return_std=True)
     assert mean.shape == (10, 2) and std.shape == (10, 2)
     assert np.all(std > 0)
-    # Far from the reference inputs the kernel vanishes: mean 0, the largest
-    # variance N / λ_c.
+    # Far from the reference inputs the kernel vanishes: the mean training
+    # output, the largest variance N / λ_c.
     mean, std = kmp.predict([[50.0]], return_std=True)
     n_ref = kmp.reference_inputs_.shape[0]
-    assert_allclose(mean, 0.0, atol=1e-12)
+    assert_allclose(mean[0], np.mean(y, axis=0), atol=1e-12)
     assert_allclose(std, np.sqrt(n_ref / kmp.covariance_regularization_))
 
 
@@ -414,7 +416,11 @@ def test_scales_of_time_grids_and_constant_data():
     assert_allclose(input_scale, np.var(t))
     assert_allclose(output_scale, 5 * np.var(t))
     flat_in, flat_out = data_scales(np.full((5, 1), 2.0), np.zeros((5, 2)))
-    assert 0 < flat_in < 1e-10 and 0 < flat_out < 1e-10
+    # Constant data: a spread of 1e-12 of their magnitude; all zero: 1.
+    assert_allclose(flat_in, (1e-12 * 2.0) ** 2)
+    assert flat_out == 1.0
+    tiny_in, _ = data_scales(np.full((5, 1), 2e-30), np.ones((5, 1)))
+    assert_allclose(tiny_in, (1e-12 * 2e-30) ** 2)
 
 
 def test_reference_configuration_is_a_sub_estimator(letter):
@@ -426,3 +432,84 @@ def test_reference_configuration_is_a_sub_estimator(letter):
     assert kmp.reference_model_.reg_covar == 1e-3
     assert kmp.reference.n_components == 7  # the parameter itself is unchanged
     assert "reference__reg_covar" in kmp.get_params()
+
+
+@pytest.mark.parametrize("offset", [1e3, 1e6])
+def test_offset_outputs_change_only_the_offset(letter, offset):
+    X, y, _ = letter
+    query = X[:100]
+    base = KMPRegressor(n_components=6, random_state=0).fit(X, y).predict(query)
+    shifted = KMPRegressor(n_components=6, random_state=0).fit(X, y + offset)
+    mean, std = shifted.predict(query, return_std=True)
+    assert np.max(np.abs(mean - offset - base)) < 0.01 * _extent(y)
+    assert np.all(np.isfinite(std))
+
+
+def test_offset_inputs_change_nothing(letter):
+    X, y, _ = letter
+    query = X[:100]
+    base = KMPRegressor(n_components=6, random_state=0).fit(X, y)
+    moved = KMPRegressor(n_components=6, random_state=0).fit(X + 1e6, y)
+    assert np.max(
+        np.abs(moved.predict(query + 1e6) - base.predict(query))
+    ) < 0.01 * _extent(y)
+    gradient = moved.predict_derivatives(query + 1e6, order=1)[1]
+    assert_allclose(
+        gradient, base.predict_derivatives(query, order=1)[1], rtol=1e-3,
+        atol=1e-3 * np.max(np.abs(gradient)),
+    )
+
+
+def test_constant_outputs_are_reproduced(letter):
+    X, _, _ = letter
+    kmp = KMPRegressor(n_components=6, random_state=0).fit(X, np.full(X.shape[0], 3.0))
+    mean, std = kmp.predict(X[:100], return_std=True)
+    assert_allclose(mean, 3.0, atol=1e-9)
+    assert np.all(np.isfinite(std))
+
+
+def test_spread_does_not_depend_on_the_reference_density(letter):
+    X, y, _ = letter
+    query = X[:100]
+    spreads = [
+        KMPRegressor(n_components=6, n_reference=n, random_state=0)
+        .fit(X, y)
+        .predict(query, return_std=True)[1]
+        for n in (100, 1000)
+    ]
+    ratio = np.median(spreads[1]) / np.median(spreads[0])
+    assert abs(ratio - 1.0) <= 0.15
+
+
+def test_huge_database_is_refused_before_allocation():
+    import tracemalloc
+
+    t = np.linspace(0.0, 10.0, 100_000)[:, None]
+    y = np.column_stack([np.sin(t[:, 0]), np.cos(t[:, 0])])
+    tracemalloc.start()
+    try:
+        with pytest.raises(ValueError, match="n_reference"):
+            KMPRegressor(n_components=3, random_state=0).fit(t, y)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 200 * 2**20
+    # A bounded database of the same data fits.
+    kmp = KMPRegressor(n_components=3, n_reference=200, random_state=0).fit(t, y)
+    assert kmp.reference_inputs_.shape == (200, 1)
+
+
+def test_modulation_beyond_the_system_limit_is_refused(letter, kmp, monkeypatch):
+    from t2fmp_sklearn.baselines import _kmp_math
+
+    monkeypatch.setattr(_kmp_math, "MAX_SYSTEM_SIZE", 2 * 100 + 2 * 5)
+    times = np.linspace(0.011, 1.971, 10)[:, None]  # off the grid: appended
+    with pytest.raises(ValueError, match="at most 210 rows"):
+        kmp.modulate(times, kmp.predict(times))
+    assert kmp.modulate(times[:5], kmp.predict(times[:5])).dual_coef_.shape == (105, 2)
+
+
+def test_overflowing_data_scale_is_refused(letter):
+    X, y, _ = letter
+    with pytest.raises(ValueError, match="overflows"):
+        KMPRegressor(n_components=3, random_state=0).fit(X, y * 1e300)
