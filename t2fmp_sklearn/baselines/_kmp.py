@@ -33,7 +33,6 @@ References
    833-852, 2019.
 """
 
-
 from numbers import Integral, Real
 
 import numpy as np
@@ -569,9 +568,7 @@ class KMPRegressor(BaselineRegressor):
         )
         # Back from standardised inputs: d/ds = (1 / s_x) d/du.
         derivatives[0] = derivatives[0] + self.output_offset_
-        return [
-            values / self.input_scale_**k for k, values in enumerate(derivatives)
-        ]
+        return [values / self.input_scale_**k for k, values in enumerate(derivatives)]
 
     def _predict_mean_cov(self, X):
         """KMP mean (n_samples, n_outputs) and covariance (n_samples,

@@ -23,7 +23,6 @@ References
    833-852, 2019.
 """
 
-
 import numpy as np
 from sklearn.metrics.pairwise import rbf_kernel
 from sklearn.utils import gen_batches
@@ -81,8 +80,7 @@ def kmp_derivatives(X, inputs, dual_coef, gamma, order=2):
         outer = np.einsum("nmi,nmj,mo->noij", weighted, diff, dual_coef)
         eye = np.eye(X.shape[1])
         result.append(
-            4.0 * gamma**2 * outer
-            - 2.0 * gamma * result[0][:, :, None, None] * eye
+            4.0 * gamma**2 * outer - 2.0 * gamma * result[0][:, :, None, None] * eye
         )
     return result
 

@@ -455,7 +455,9 @@ def test_offset_inputs_change_nothing(letter):
     ) < 0.01 * _extent(y)
     gradient = moved.predict_derivatives(query + 1e6, order=1)[1]
     assert_allclose(
-        gradient, base.predict_derivatives(query, order=1)[1], rtol=1e-3,
+        gradient,
+        base.predict_derivatives(query, order=1)[1],
+        rtol=1e-3,
         atol=1e-3 * np.max(np.abs(gradient)),
     )
 
