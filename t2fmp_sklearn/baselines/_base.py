@@ -14,6 +14,33 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 from ..utils import _fit_context, check_groups, check_order, check_via_points
 
 
+def output_standardization(Y):
+    """Offset and scale of outputs: their mean, and their root mean variance.
+
+    Computed without overflow for any finite outputs. Constant outputs get the
+    scale 1e-12 of their magnitude (1 if they are all zero), so that dividing
+    by it is always defined.
+
+    Parameters
+    ----------
+    Y : ndarray of shape (n_samples, n_outputs)
+
+    Returns
+    -------
+    offset : ndarray of shape (n_outputs,)
+    scale : float
+        Positive and finite.
+    """
+    peak = np.float64(np.max(np.abs(Y)))
+    if peak == 0.0:
+        return np.zeros(Y.shape[1]), 1.0
+    unit = Y / peak
+    offset = np.mean(unit, axis=0)
+    spread = np.sqrt(np.mean(np.var(unit, axis=0)))
+    scale = peak * max(float(spread), 1e-12)
+    return offset * peak, float(scale)
+
+
 class BaselineRegressor(RegressorMixin, BaseEstimator):
     """Base of the baseline regressors: validation and output formatting.
 
@@ -60,6 +87,11 @@ class BaselineRegressor(RegressorMixin, BaseEstimator):
         )
         groups = check_groups(groups, X.shape[0])
         Y = y.reshape(y.shape[0], -1)
+        if not np.all(np.isfinite(Y)):
+            # An object y with None passes validate_data as NaN.
+            raise ValueError(
+                "y must contain only finite numbers (no NaN, None or infinity)."
+            )
         self.n_outputs_ = Y.shape[1]
         self.output_ndim_ = 1 if y.ndim == 1 else 2
         return X, Y, groups

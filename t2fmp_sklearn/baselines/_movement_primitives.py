@@ -29,20 +29,25 @@ from numbers import Integral, Real
 import numpy as np
 from scipy.interpolate import CubicSpline
 from sklearn.base import clone
-from sklearn.utils import gen_batches
 from sklearn.utils.validation import check_is_fitted
 
 from ..utils import Interval
-from ._base import BaselineRegressor
+from ._base import BaselineRegressor, output_standardization
+from ._promp_math import (
+    condition_weights,
+    merge_via_points,
+    promp_basis,
+    promp_mean_var,
+)
 
 #: How the optional dependency is installed, for the error that names it.
 _INSTALL = 'pip install "t2fmp-sklearn[baselines]"'
-#: Query times per batch of ProMP covariance predictions (its covariance of a
-#: batch is (n_dims·batch)² floats).
-_PROMP_BATCH = 512
-#: Variance given to an output left free (NaN) at a ProMP via-point, relative
-#: to the largest predicted variance: it then carries no information.
-_FREE_OUTPUT_VARIANCE = 1e8
+#: Largest ``n_steps · n_outputs`` of one ProMP demonstration: ``ProMP.imitate``
+#: forms dense matrices of that size squared (128 MB each at this limit).
+MAX_PROMP_DEMO_SIZE = 4000
+#: Largest number of ProMP weights ``n_weights_per_dim · n_outputs``: every EM
+#: iteration inverts matrices of that size squared per demonstration.
+MAX_PROMP_WEIGHTS = 200
 
 
 def _movement_primitives():
@@ -94,12 +99,25 @@ def _demonstrations(estimator, X, Y, groups):
 
 
 def _phases(times):
-    """Time shifted to start at 0 (``movement_primitives`` scales by the end).
+    """Normalised phase ``(t − t_0) / (t_end − t_0)`` of a demonstration, in [0, 1].
 
     A demonstration without duration gets its sample index as time.
     """
     shifted = times - times[0]
-    return shifted if shifted[-1] > 0 else np.arange(times.size, dtype=float)
+    if not shifted[-1] > 0:
+        shifted = np.arange(times.size, dtype=float)
+    return shifted / shifted[-1]
+
+
+def _check_demonstrations(estimator, demos):
+    """Refuse demonstrations of fewer than two samples (they have no phase)."""
+    short = [k for k, (times, _) in enumerate(demos) if times.size < 2]
+    if short:
+        raise ValueError(
+            f"{type(estimator).__name__} learns every demonstration (group) over "
+            f"its own phase: each needs at least 2 samples, but demonstration(s) "
+            f"{short[:5]} (in the order of their labels) have 1."
+        )
 
 
 class ProMPRegressor(BaselineRegressor):
@@ -117,11 +135,14 @@ class ProMPRegressor(BaselineRegressor):
     Parameters
     ----------
     n_weights_per_dim : int, default=20
-        Basis functions per output (their widths follow from their number).
+        Basis functions per output (their widths follow from their number), at
+        most 200, and ``n_weights_per_dim · n_outputs`` at most 200 (see
+        Notes).
     n_iter : int, default=1000
         Largest number of EM iterations of ``ProMP.imitate``.
     min_delta : float, default=1e-5
-        EM stopping threshold on the change of the weight means.
+        EM stopping threshold on the change of the weight means (of the
+        standardised outputs).
     via_covariance : float, default=0.0
         Default covariance ``ε I_O`` of the via-points of :meth:`modulate`; 0
         conditions on exact positions.
@@ -129,7 +150,14 @@ class ProMPRegressor(BaselineRegressor):
     Attributes
     ----------
     promp_ : movement_primitives.promp.ProMP
-        The fitted (or conditioned) primitive, on the phase ``z``.
+        The fitted (or conditioned) primitive, on the phase ``z`` and on the
+        standardised outputs ``(y − output_offset_) / output_scale_``.
+    output_offset_ : ndarray of shape (n_outputs,)
+        Mean of the training outputs.
+    output_scale_ : float
+        Root mean variance of the training outputs: the primitive learns in
+        this unit, so that the result does not depend on the outputs' units
+        and offsets (and ``min_delta`` is relative to it).
     time_range_ : tuple of float
         ``(t_start, t_end)`` of the training inputs: ``z = (t − t_start) /
         (t_end − t_start)``.
@@ -150,9 +178,14 @@ class ProMPRegressor(BaselineRegressor):
     convention); queries through the range of the training times. Outside that
     range the phase is clamped to [0, 1]: the trajectory holds its start or
     end (C² within the range, only continuous at its ends). The basis is
-    C^∞, so is the trajectory within the range. ``ProMP.imitate`` forms dense
-    (n_steps·O)² matrices per demonstration: use it on sampled demonstrations
-    of some hundred points. Needs ``movement_primitives``
+    C^∞, so is the trajectory within the range. Every demonstration needs at
+    least two samples. ``ProMP.imitate`` forms dense (n_steps·O)² matrices
+    per demonstration and inverts (n_weights_per_dim·O)² ones per EM
+    iteration: ``fit`` refuses a demonstration of more than 4 000
+    ``n_steps·O`` (resample it) and more than 200 weights
+    ``n_weights_per_dim·O``, before allocating anything. :meth:`modulate`
+    conditions on all the via-points at once in a square-root (Cholesky)
+    form, linear in their number. Needs ``movement_primitives``
     (``pip install "t2fmp-sklearn[baselines]"``).
 
     References
@@ -172,7 +205,7 @@ class ProMPRegressor(BaselineRegressor):
     """
 
     _parameter_constraints: dict = {
-        "n_weights_per_dim": [Interval(Integral, 2, None, closed="left")],
+        "n_weights_per_dim": [Interval(Integral, 2, MAX_PROMP_WEIGHTS, closed="both")],
         "n_iter": [Interval(Integral, 1, None, closed="left")],
         "min_delta": [Interval(Real, 0.0, None, closed="left")],
         "via_covariance": [Interval(Real, 0.0, None, closed="left")],
@@ -189,13 +222,36 @@ class ProMPRegressor(BaselineRegressor):
     def _fit(self, X, Y, groups):
         """Learn the weight distribution from the demonstrations."""
         time, demos = _demonstrations(self, X, Y, groups)
+        _check_demonstrations(self, demos)
+        n_outputs = Y.shape[1]
+        if self.n_weights_per_dim * n_outputs > MAX_PROMP_WEIGHTS:
+            raise ValueError(
+                f"ProMPRegressor has n_weights_per_dim * n_outputs = "
+                f"{self.n_weights_per_dim} * {n_outputs} weights; at most "
+                f"{MAX_PROMP_WEIGHTS} are allowed (the EM inverts matrices of that "
+                f"size squared per demonstration and iteration). Set "
+                f"n_weights_per_dim to at most {MAX_PROMP_WEIGHTS // n_outputs}."
+            )
+        longest = max(times.size for times, _ in demos)
+        if longest * n_outputs > MAX_PROMP_DEMO_SIZE:
+            raise ValueError(
+                f"A demonstration has {longest} samples x {n_outputs} outputs; "
+                f"ProMPRegressor allows at most {MAX_PROMP_DEMO_SIZE} (ProMP.imitate "
+                "forms dense matrices of that size squared). Resample the "
+                f"demonstrations to at most {MAX_PROMP_DEMO_SIZE // n_outputs} "
+                "samples each."
+            )
         promp_module = _movement_primitives()[0]
+        self.output_offset_, self.output_scale_ = output_standardization(Y)
         self.time_range_ = (float(time.min()), float(time.max()))
         self.n_demonstrations_ = len(demos)
-        self.promp_ = promp_module.ProMP(Y.shape[1], self.n_weights_per_dim)
+        self.promp_ = promp_module.ProMP(n_outputs, self.n_weights_per_dim)
         self.promp_.imitate(
             [_phases(times) for times, _ in demos],
-            [outputs for _, outputs in demos],
+            [
+                (outputs - self.output_offset_) / self.output_scale_
+                for _, outputs in demos
+            ],
             n_iter=self.n_iter,
             min_delta=self.min_delta,
         )
@@ -207,33 +263,33 @@ class ProMPRegressor(BaselineRegressor):
         span = end - start if end > start else 1.0
         return np.clip((time - start) / span, 0.0, 1.0)
 
-    def _evaluate(self, X, method):
-        """A ``ProMP`` trajectory method at validated inputs, batch by batch.
-
-        ``movement_primitives`` divides the phases it is given by their largest
-        value: a phase 1 is appended to every batch and its row dropped.
-        """
-        phase = self._phase(_time_column(self, X))
-        rows = []
-        for batch in gen_batches(phase.size, _PROMP_BATCH):
-            anchored = np.append(phase[batch], 1.0)
-            rows.append(getattr(self.promp_, method)(anchored)[:-1])
-        return np.concatenate(rows).reshape(phase.size, self.n_outputs_)
+    def _standard_mean_var(self, X):
+        """Mean and variance of the standardised outputs at validated inputs."""
+        basis = promp_basis(self._phase(_time_column(self, X)), self.n_weights_per_dim)
+        return promp_mean_var(basis, self.promp_.weight_mean, self.promp_.weight_cov)
 
     def _predict_mean(self, X):
-        """``Ψᵀ μ_w`` at validated inputs."""
-        return self._evaluate(X, "mean_trajectory")
+        """``Ψᵀ μ_w`` at validated inputs, in the outputs' units."""
+        mean, _ = self._standard_mean_var(X)
+        return self.output_offset_ + self.output_scale_ * mean
 
     def _predict_mean_std(self, X):
         """``Ψᵀ μ_w`` and the square root of the diagonal of ``Ψᵀ Σ_w Ψ``."""
-        return self._predict_mean(X), np.sqrt(self._evaluate(X, "var_trajectory"))
+        mean, variance = self._standard_mean_var(X)
+        return (
+            self.output_offset_ + self.output_scale_ * mean,
+            self.output_scale_ * np.sqrt(variance),
+        )
 
     def modulate(self, via_inputs, via_outputs, *, via_covariance=None):
         """Condition on via-points; return a new fitted estimator.
 
-        The weight distribution is conditioned on every via-point in turn
-        (``ProMP.condition_position``: Gaussian conditioning, Eqs. (5)-(6) of
-        the ProMP paper, so the order does not matter). This estimator is not changed.
+        The weight distribution is conditioned on all the via-points at once
+        (Gaussian conditioning, Eqs. (5)-(6) of the ProMP paper), in a
+        square-root form solved through a Cholesky factor that is definite
+        whatever the number of via-points: through many via-points, even more
+        than weights, the trajectory stays bounded. Via-points at the same time
+        asking the same values are merged. This estimator is not changed.
 
         Parameters
         ----------
@@ -241,39 +297,63 @@ class ProMPRegressor(BaselineRegressor):
             Via-times.
         via_outputs : array-like of shape (n_via, n_outputs)
             Desired outputs; NaN leaves an output free at that via-point (it
-            gets a variance 1e8 times the largest predicted one). A 1-D array
-            is accepted for a single output.
+            is not conditioned on). A 1-D array is accepted for a single
+            output.
         via_covariance : float, default=None
-            ``ε`` of the via-point covariance ``ε I_O``; None uses
-            ``self.via_covariance``.
+            ``ε`` of the via-point covariance ``ε I_O``, in squared output
+            units; None uses ``self.via_covariance``. 0 asks exact positions
+            (met to about 1e-5 of the predicted spread).
 
         Returns
         -------
         modulated : ProMPRegressor
             A fitted copy whose ``promp_`` is the conditioned primitive.
+
+        Raises
+        ------
+        ValueError
+            If the estimator is not fitted, a shape is wrong, an input is not
+            finite, a via-point asks no output, ``via_covariance`` is negative
+            or not finite, or two via-points at the same time ask different
+            values of an output.
         """
         check_is_fitted(self)
         via_inputs, via_outputs = self._check_via_arrays(via_inputs, via_outputs)
-        phases = self._phase(via_inputs[:, 0])
         epsilon = self.via_covariance if via_covariance is None else via_covariance
         if not (np.isfinite(epsilon) and epsilon >= 0):
             raise ValueError(f"via_covariance must be finite and >= 0, got {epsilon}.")
-        free = np.isnan(via_outputs)
-        _, std = self._predict_mean_std(via_inputs)
-        free_variance = _FREE_OUTPUT_VARIANCE * max(float(np.max(std)) ** 2, 1.0)
-        promp = self.promp_
-        for phase, outputs, loose in zip(phases, via_outputs, free, strict=True):
-            promp = promp.condition_position(
-                np.where(loose, 0.0, outputs),
-                y_cov=np.diag(np.where(loose, free_variance, epsilon)),
-                t=phase,
-                t_max=1.0,
+        phases, targets = merge_via_points(
+            self._phase(via_inputs[:, 0]),
+            (via_outputs - self.output_offset_) / self.output_scale_,
+        )
+        if not np.all(np.isfinite(targets[~np.isnan(targets)])):
+            raise ValueError(
+                "via_outputs are too large for the outputs' scale "
+                f"{self.output_scale_:.3g}."
             )
+        weight_mean, weight_cov = condition_weights(
+            self.promp_.weight_mean,
+            self.promp_.weight_cov,
+            promp_basis(phases, self.n_weights_per_dim),
+            targets,
+            float(epsilon) / self.output_scale_ / self.output_scale_,
+        )
         modulated = clone(self)
-        for name in ("n_features_in_", "n_outputs_", "output_ndim_", "time_range_"):
+        for name in (
+            "n_features_in_",
+            "n_outputs_",
+            "output_ndim_",
+            "time_range_",
+            "output_offset_",
+            "output_scale_",
+            "n_demonstrations_",
+        ):
             setattr(modulated, name, getattr(self, name))
-        modulated.n_demonstrations_ = self.n_demonstrations_
-        modulated.promp_ = promp
+        modulated.promp_ = (
+            _movement_primitives()[0]
+            .ProMP(self.n_outputs_, self.n_weights_per_dim)
+            .from_weight_distribution(weight_mean, weight_cov)
+        )
         return modulated
 
 

@@ -168,3 +168,93 @@ def test_missing_package_names_the_extra(letter, monkeypatch):
     monkeypatch.setitem(sys.modules, "movement_primitives", None)
     with pytest.raises(ImportError, match=r"t2fmp-sklearn\[baselines\]"):
         ProMPRegressor().fit(*letter)
+
+
+def test_promp_predictions_are_the_packages_trajectories(letter, promp):
+    X, _, _ = letter
+    phase = np.linspace(0.0, 1.0, 100)
+    mean, std = promp.predict(X[:100], return_std=True)
+    standard_mean = promp.promp_.mean_trajectory(phase)
+    standard_var = promp.promp_.var_trajectory(phase)
+    assert_allclose(mean, promp.output_offset_ + promp.output_scale_ * standard_mean)
+    assert_allclose(std, promp.output_scale_ * np.sqrt(standard_var), rtol=1e-7)
+
+
+@pytest.mark.parametrize("n_via", [60, 100, 200])
+def test_promp_conditions_stably_through_many_of_its_own_points(letter, promp, n_via):
+    X, y, _ = letter
+    extent = _extent(y)
+    times = np.linspace(0.0, 1.98, n_via)[:, None]
+    dense = np.linspace(0.0, 1.98, 500)[:, None]
+    # A trajectory of the primitive: one of its weight samples, through the
+    # package's own sampler at the via-phases.
+    rng = np.random.RandomState(n_via)
+    phases = np.append(times[:, 0] / 1.98, 1.0)
+    sample = promp.promp_.sample_trajectories(phases, 1, rng)[0, :-1]
+    for target in (
+        promp.predict(times),
+        promp.output_offset_ + promp.output_scale_ * sample,
+    ):
+        modulated = promp.modulate(times, target)
+        assert np.max(np.abs(modulated.predict(times) - target)) <= 1e-3 * extent
+        path, std = modulated.predict(dense, return_std=True)
+        assert np.all(np.isfinite(std))
+        assert np.max(np.abs(path)) <= 2.0 * np.max(np.abs(y))
+
+
+def test_promp_refuses_conflicting_via_points_and_merges_repeated_ones(promp):
+    with pytest.raises(ValueError, match="Conflicting via-points \\[0, 2\\]"):
+        promp.modulate([[0.5], [1.0], [0.5]], [[1.0, 2.0], [0.0, 0.0], [1.5, 2.0]])
+    repeated = promp.modulate(
+        [[0.5], [1.0], [0.5]], [[1.0, 2.0], [0.0, 0.0], [1.0, 2.0]]
+    )
+    once = promp.modulate([[0.5], [1.0]], [[1.0, 2.0], [0.0, 0.0]])
+    assert_allclose(repeated.predict([[0.3], [0.5]]), once.predict([[0.3], [0.5]]))
+    # A free output does not conflict with an asked one.
+    both = promp.modulate([[0.5], [0.5]], [[1.0, np.nan], [np.nan, 2.0]])
+    assert_allclose(both.predict([[0.5]]), [[1.0, 2.0]], atol=1e-6)
+
+
+def test_promp_is_the_same_in_any_output_units_and_offsets(letter, promp):
+    X, y, groups = letter
+    base = promp.predict(X[:100])
+    for factor, offset in ((1.0, 1e3), (1e300, 0.0), (1e-300, 0.0)):
+        moved = ProMPRegressor().fit(X, factor * y + offset, groups)
+        mean, std = moved.predict(X[:100], return_std=True)
+        assert np.all(np.isfinite(mean)) and np.all(np.isfinite(std))
+        assert np.max(np.abs((mean - offset) / factor - base)) <= 1e-3 * _extent(y)
+        via = moved.modulate([[1.0]], [[factor * 2.0 + offset, np.nan]])
+        assert_allclose(via.predict([[1.0]])[0, 0], factor * 2.0 + offset, rtol=1e-6)
+
+
+def test_promp_validates_y_and_its_groups(letter):
+    X, y, groups = letter
+    with_none = y.astype(object)
+    with_none[3, 0] = None
+    with pytest.raises(ValueError, match="finite"):
+        ProMPRegressor().fit(X, with_none, groups)
+    with pytest.raises(ValueError, match="at least 2 samples"):
+        ProMPRegressor().fit(X, y, np.arange(X.shape[0]))
+    lonely = groups.copy()
+    lonely[0] = 99
+    with pytest.raises(ValueError, match="at least 2 samples"):
+        ProMPRegressor().fit(X, y, lonely)
+
+
+def test_promp_sizes_are_bounded_before_allocation():
+    import tracemalloc
+
+    t = np.linspace(0.0, 1.0, 100_000)[:, None]
+    y = np.column_stack([np.sin(t[:, 0]), np.cos(t[:, 0])])
+    tracemalloc.start()
+    try:
+        with pytest.raises(ValueError, match="Resample"):
+            ProMPRegressor().fit(t, y)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 100 * 2**20
+    with pytest.raises(ValueError, match="n_weights_per_dim"):
+        ProMPRegressor(n_weights_per_dim=201).fit(t[::1000], y[::1000])
+    with pytest.raises(ValueError, match="at most 100"):
+        ProMPRegressor(n_weights_per_dim=150).fit(t[::1000], y[::1000])
