@@ -27,12 +27,18 @@ References
 from numbers import Integral, Real
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 from sklearn.base import clone
 from sklearn.utils.validation import check_is_fitted
 
 from ..utils import Interval
 from ._base import BaselineRegressor, output_standardization
+from ._dmp_math import (
+    PhaseCoupling,
+    evaluate_rollout,
+    integration_steps,
+    phase_average,
+    rollout_spline,
+)
 from ._promp_math import (
     condition_weights,
     merge_via_points,
@@ -110,13 +116,31 @@ def _phases(times):
 
 
 def _check_demonstrations(estimator, demos):
-    """Refuse demonstrations of fewer than two samples (they have no phase)."""
+    """Refuse demonstrations without a phase: one sample, or repeated times.
+
+    A demonstration whose samples all have the same time is read by sample
+    index; one with some repeated times cannot be ordered (times with a large
+    offset, e.g. ``t + 1e15``, collapse so).
+    """
+    name = type(estimator).__name__
     short = [k for k, (times, _) in enumerate(demos) if times.size < 2]
     if short:
         raise ValueError(
-            f"{type(estimator).__name__} learns every demonstration (group) over "
-            f"its own phase: each needs at least 2 samples, but demonstration(s) "
-            f"{short[:5]} (in the order of their labels) have 1."
+            f"{name} learns every demonstration (group) over its own phase: each "
+            f"needs at least 2 samples, but demonstration(s) {short[:5]} (in the "
+            "order of their labels) have 1."
+        )
+    repeated = [
+        k
+        for k, (times, _) in enumerate(demos)
+        if times[-1] > times[0] and np.any(np.diff(times) == 0)
+    ]
+    if repeated:
+        raise ValueError(
+            f"{name}: demonstration(s) {repeated[:5]} (in the order of their "
+            "labels) have repeated times, so their samples have no order in "
+            "phase. Times far from 0 lose precision (e.g. t + 1e15): subtract "
+            "their offset."
         )
 
 
@@ -357,31 +381,27 @@ class ProMPRegressor(BaselineRegressor):
         return modulated
 
 
-def _rollout(dmp, coupling_term, time_range):
-    """The DMP integrated (with a coupling term) and the cubic spline of it."""
-    times, positions = dmp.open_loop(coupling_term=coupling_term)
-    times = times + time_range[0]
-    return (times, positions), CubicSpline(times, positions, axis=0)
-
-
 class DMPRegressor(BaselineRegressor):
     """Dynamical movement primitive (DMP) of ``movement_primitives``.
 
     A DMP [2]_ is a damped spring towards the goal ``g``, driven by a learnt
     forcing term ``f(z)`` of a decaying phase ``z``:
     ``τ² ÿ = α_y (β_y (g − y) − τ ẏ) + f(z)``. ``fit`` learns ``f`` (its
-    weights, by ``DMP.imitate``) from the pointwise mean of the
-    demonstrations and integrates the system once (``DMP.open_loop``, Runge-
-    Kutta at ``dt``); ``predict`` interpolates that rollout. The
-    demonstrations' spread is not modelled: there is no ``return_std``.
+    weights, by ``DMP.imitate``) from the mean of the demonstrations over
+    their normalised phase and integrates the system once
+    (``DMP.open_loop``, Runge-Kutta at ``dt``); ``predict`` interpolates that
+    rollout. The demonstrations' spread is not modelled: there is no
+    ``return_std``.
 
     Parameters
     ----------
     n_weights_per_dim : int, default=50
         Basis functions of the forcing term per output.
     dt : float or None, default=None
-        Sampling step of the rollout (the integrator substeps at
-        ``min(dt, 1e-3)``); None: the mean step of the demonstrations.
+        Sampling step of the rollout, in the training time (the integrator
+        substeps at ``min(dt, 5e-4 τ)``, ``τ`` the duration); None: the
+        mean step of the demonstrations. The rollout may have at most 1e6
+        steps: ``fit`` refuses a ``dt`` below ``τ / 1e6`` before integrating.
     alpha_y : float, default=25.0
         Damping gain ``α_y`` of the transformation system.
     beta_y : float, default=6.25
@@ -391,15 +411,27 @@ class DMPRegressor(BaselineRegressor):
 
     Attributes
     ----------
-    dmp_ : movement_primitives.dmp.DMP
-        The fitted primitive (time shifted to start at 0).
+    weights_ : ndarray of shape (n_outputs, n_weights_per_dim)
+        Weights of the forcing term, on the phase and the standardised
+        outputs (:meth:`primitive` builds the ``movement_primitives`` DMP).
+    start_, goal_ : ndarray of shape (n_outputs,)
+        Start and goal of the standardised mean demonstration.
+    output_offset_ : ndarray of shape (n_outputs,)
+        Mean of the training outputs.
+    output_scale_ : float
+        Root mean variance of the training outputs (the unit of the fit).
     rollout_ : tuple of ndarray
         ``(times, positions)`` of the integrated trajectory, shapes
-        (n_steps,) and (n_steps, n_outputs), in the training time.
-    rollout_spline_ : scipy.interpolate.CubicSpline
-        The cubic spline of the rollout that :meth:`predict` evaluates.
+        (n_steps,) and (n_steps, n_outputs), in the training units.
+    rollout_breakpoints_ : ndarray of shape (n_steps,)
+        Phases of the rollout's samples, from 0 to 1.
+    rollout_coef_ : ndarray of shape (4, n_steps - 1, n_outputs)
+        Coefficients of the cubic spline of the standardised rollout
+        (:class:`scipy.interpolate.PPoly`) that :meth:`predict` evaluates.
     time_range_ : tuple of float
         ``(t_start, t_end)`` of the training inputs.
+    dt_, int_dt_ : float
+        The rollout step and the integration substep, in phase.
     n_outputs_, n_features_in_, feature_names_in_
         As for :class:`GMRRegressor` (``n_features_in_`` is 1: time).
 
@@ -412,11 +444,19 @@ class DMPRegressor(BaselineRegressor):
     The DMP is a numerically integrated system: its rollout is a sequence of
     samples, not a function of time. ``predict`` returns the not-a-knot cubic
     spline through them (:class:`scipy.interpolate.CubicSpline`), C² in time
-    (its third derivative is piecewise constant); outside the rollout the
-    end pieces extend. The demonstrations are averaged pointwise after
-    resampling each onto a common grid of their mean length (linear
-    interpolation in time). :meth:`avoid` integrates again with a coupling
-    term (e.g. the package's obstacle avoidance). Needs
+    (its third derivative is piecewise constant); outside the rollout it
+    holds the end state (start before, goal after; zero derivatives), like
+    ProMPRegressor. Every demonstration is mapped to its own normalised
+    phase ``(t − t_0) / (t_end − t_0)`` and resampled onto a common phase
+    grid of their mean length (linear interpolation), and the mean over
+    them spans the training time range: demonstrations of different
+    durations are averaged synchronised, as ProMPRegressor learns them. The
+    DMP is time-scaled, so it is learnt and integrated on the phase and on
+    standardised outputs: the result is the same in any units and offsets of
+    time and outputs (e.g. ``X * 1e150``, ``X + 1e15``). :meth:`avoid`
+    integrates again with a coupling term (e.g. the package's obstacle
+    avoidance), which sees the training units. The fitted estimator holds
+    arrays only, so it is saved by skops as well as by pickle. Needs
     ``movement_primitives`` (``pip install "t2fmp-sklearn[baselines]"``).
 
     References
@@ -458,35 +498,88 @@ class DMPRegressor(BaselineRegressor):
         self.regularization = regularization
 
     def _fit(self, X, Y, groups):
-        """Learn the forcing term from the mean demonstration and integrate."""
+        """Learn the forcing term from the phase-mean demonstration, integrate."""
         time, demos = _demonstrations(self, X, Y, groups)
+        _check_demonstrations(self, demos)
         start, end = float(time.min()), float(time.max())
+        duration = end - start
+        if not np.isfinite(duration):
+            raise ValueError(
+                "The training times span more than the float range; rescale X."
+            )
+        # Times without duration are read as sample indices (phase per sample).
+        self.time_range_ = (start, end)
         n_steps = max(3, round(np.mean([times.size for times, _ in demos])))
-        grid = np.linspace(start, end, n_steps) if end > start else np.arange(n_steps)
-        mean = np.mean(
-            [
-                np.column_stack([np.interp(grid, t, y) for y in outputs.T])
-                for t, outputs in demos
-            ],
-            axis=0,
+        dt = None if self.dt is None else self.dt / (duration if duration > 0 else 1.0)
+        self.dt_, self.int_dt_ = integration_steps(dt, n_steps)
+        self.output_offset_, self.output_scale_ = output_standardization(Y)
+        grid, mean = phase_average(
+            [(t, (y - self.output_offset_) / self.output_scale_) for t, y in demos],
+            n_steps,
         )
-        phases = grid - grid[0]
-        dt = float(phases[1]) if self.dt is None else self.dt
-        self.dmp_ = _movement_primitives()[1].DMP(
-            Y.shape[1],
-            execution_time=float(phases[-1]),
-            dt=dt,
+        dmp = self._new_dmp()
+        dmp.imitate(grid, mean, regularization_coefficient=self.regularization)
+        self.weights_ = dmp.get_weights().reshape(Y.shape[1], -1).copy()
+        self.start_, self.goal_ = np.array(dmp.start_y), np.array(dmp.goal_y)
+        self._set_rollout(dmp, None)
+        return self
+
+    def _new_dmp(self):
+        """An unfitted ``movement_primitives`` DMP on the phase, of these settings."""
+        return _movement_primitives()[1].DMP(
+            self.n_outputs_,
+            execution_time=1.0,
+            dt=self.dt_,
             n_weights_per_dim=self.n_weights_per_dim,
-            int_dt=min(dt, 1e-3),
+            int_dt=self.int_dt_,
             alpha_y=self.alpha_y,
             beta_y=self.beta_y,
         )
-        self.dmp_.imitate(phases, mean, regularization_coefficient=self.regularization)
-        self.time_range_ = (float(grid[0]), float(grid[-1]))
-        self.rollout_, self.rollout_spline_ = _rollout(
-            self.dmp_, None, self.time_range_
+
+    def primitive(self):
+        """The fitted DMP as a ``movement_primitives.dmp.DMP``.
+
+        It runs on the phase ``u = (t − t_start) / τ`` in [0, 1] and on the
+        standardised outputs ``(y − output_offset_) / output_scale_``.
+
+        Returns
+        -------
+        dmp : movement_primitives.dmp.DMP
+            A new object; changing it does not change this estimator.
+        """
+        check_is_fitted(self)
+        dmp = self._new_dmp()
+        dmp.set_weights(self.weights_.ravel())
+        dmp.configure(start_y=self.start_.copy(), goal_y=self.goal_.copy())
+        return dmp
+
+    def _duration(self):
+        """``τ``: the training time per unit of phase (1 without duration)."""
+        start, end = self.time_range_
+        return end - start if end > start else 1.0
+
+    def _set_rollout(self, dmp, coupling_term):
+        """Integrate the DMP (with a coupling term) and store the rollout."""
+        if coupling_term is not None:
+            coupling_term = PhaseCoupling(
+                coupling_term, self.output_offset_, self.output_scale_, self._duration()
+            )
+        phases, positions = dmp.open_loop(coupling_term=coupling_term)
+        # The integrator may step once past the phase 1: the rollout ends there.
+        within = phases <= 1.0 + 1e-9
+        phases, positions = phases[within], positions[within]
+        if not np.all(np.isfinite(positions)):
+            raise ValueError(
+                "The DMP rollout diverged (non-finite positions); lower the gains "
+                "or check the coupling term."
+            )
+        self.rollout_breakpoints_, self.rollout_coef_ = rollout_spline(
+            phases, positions
         )
-        return self
+        self.rollout_ = (
+            self.time_range_[0] + phases * self._duration(),
+            self.output_offset_ + self.output_scale_ * positions,
+        )
 
     def avoid(self, coupling_term):
         """The trajectory integrated with a coupling term; a new fitted estimator.
@@ -497,7 +590,8 @@ class DMPRegressor(BaselineRegressor):
             A ``movement_primitives`` coupling term (``coupling(y, yd)``
             returning a velocity and an acceleration), e.g.
             ``movement_primitives.dmp.CouplingTermObstacleAvoidance2D(obstacle)``
-            (the potential field of [4] in ``movement_primitives``).
+            (the potential field of [4] in ``movement_primitives``), in the
+            training units (positions, and velocities per unit of time).
 
         Returns
         -------
@@ -511,17 +605,38 @@ class DMPRegressor(BaselineRegressor):
                 f"{type(coupling_term).__name__}."
             )
         coupled = clone(self)
-        for name in ("n_features_in_", "n_outputs_", "output_ndim_", "time_range_"):
+        for name in (
+            "n_features_in_",
+            "n_outputs_",
+            "output_ndim_",
+            "time_range_",
+            "weights_",
+            "start_",
+            "goal_",
+            "output_offset_",
+            "output_scale_",
+            "dt_",
+            "int_dt_",
+        ):
             setattr(coupled, name, getattr(self, name))
-        coupled.dmp_ = self.dmp_
-        coupled.rollout_, coupled.rollout_spline_ = _rollout(
-            self.dmp_, coupling_term, self.time_range_
-        )
+        coupled._set_rollout(coupled.primitive(), coupling_term)
         return coupled
 
+    def _rollout_values(self, X, order):
+        """The rollout spline and its time derivatives at validated inputs."""
+        phase = (_time_column(self, X) - self.time_range_[0]) / self._duration()
+        values = evaluate_rollout(
+            self.rollout_breakpoints_, self.rollout_coef_, phase, order
+        )
+        scale = self.output_scale_
+        return [self.output_offset_ + scale * values[0]] + [
+            scale * (derivative / self._duration() ** k)
+            for k, derivative in enumerate(values[1:], start=1)
+        ]
+
     def _predict_mean(self, X):
-        """The spline of the rollout at validated inputs."""
-        return self.rollout_spline_(_time_column(self, X))
+        """The spline of the rollout at validated inputs (the ends held)."""
+        return self._rollout_values(X, 0)[0]
 
     def _predict_mean_std(self, X):
         raise ValueError(
@@ -530,9 +645,8 @@ class DMPRegressor(BaselineRegressor):
 
     def _derivatives(self, X, order):
         """The spline and its time derivatives, shaped as the other baselines'."""
-        time = _time_column(self, X)
-        result = [self.rollout_spline_(time)]
-        for k in range(1, order + 1):
-            derivative = self.rollout_spline_(time, nu=k)
-            result.append(derivative.reshape(derivative.shape + (1,) * k))
-        return result
+        values = self._rollout_values(X, order)
+        return [values[0]] + [
+            derivative.reshape(derivative.shape + (1,) * k)
+            for k, derivative in enumerate(values[1:], start=1)
+        ]

@@ -258,3 +258,88 @@ def test_promp_sizes_are_bounded_before_allocation():
         ProMPRegressor(n_weights_per_dim=201).fit(t[::1000], y[::1000])
     with pytest.raises(ValueError, match="at most 100"):
         ProMPRegressor(n_weights_per_dim=150).fit(t[::1000], y[::1000])
+
+
+@pytest.mark.parametrize("Estimator", ESTIMATORS)
+def test_demonstrations_of_different_durations_give_the_synchronised_shape(
+    letter, Estimator
+):
+    X, y, groups = letter
+    durations = np.array([0.6, 0.8, 1.0, 1.3, 1.7])[groups]
+    stretched = X * durations[:, None]
+    phase = np.linspace(0.0, 1.0, 300)[:, None]
+    synchronised = Estimator().fit(X, y, groups).predict(phase * X.max())
+    varied = Estimator().fit(stretched, y, groups).predict(phase * stretched.max())
+    assert np.max(np.abs(varied - synchronised)) <= 0.01 * _extent(y)
+
+
+def test_dmp_holds_its_end_state_beyond_the_rollout(letter):
+    X, y, groups = letter
+    dmp = DMPRegressor().fit(X, y, groups)
+    start, end = dmp.predict([[X.min()], [X.max()]])
+    far = dmp.predict([[-5.0], [-1.0], [3.0], [50.0]])
+    assert_allclose(far, [start, start, end, end])
+    assert np.all(np.abs(far) <= np.max(np.abs(y)))
+    _, velocity, acceleration = dmp.predict_derivatives([[-1.0], [3.0]])
+    assert_allclose(velocity, 0.0)
+    assert_allclose(acceleration, 0.0)
+    assert dmp.rollout_[0][-1] == pytest.approx(X.max())
+
+
+@pytest.mark.parametrize(
+    "time_factor, time_offset, output_factor",
+    [(1e150, 0.0, 1.0), (1e-150, 0.0, 1.0), (1.0, 1e6, 1.0), (1.0, 0.0, 1e300)],
+)
+def test_dmp_is_the_same_in_any_units_and_offsets(
+    letter, time_factor, time_offset, output_factor
+):
+    X, y, groups = letter
+    query = X[:100]
+    base = DMPRegressor().fit(X, y, groups).predict(query)
+    moved = DMPRegressor().fit(X * time_factor + time_offset, y * output_factor, groups)
+    result = moved.predict(query * time_factor + time_offset) / output_factor
+    assert np.all(np.isfinite(result))
+    assert np.max(np.abs(result - base)) <= 1e-6 * _extent(y)
+
+
+@pytest.mark.parametrize("Estimator", ESTIMATORS)
+def test_times_that_lost_their_precision_are_refused(letter, Estimator):
+    X, y, groups = letter
+    with pytest.raises(ValueError, match="repeated times"):
+        Estimator().fit(X + 1e15, y, groups)
+    with pytest.raises(ValueError, match="at least 2 samples"):
+        Estimator().fit(X, y, np.arange(X.shape[0]))
+
+
+def test_dmp_rollout_length_is_bounded_before_allocation(letter):
+    import tracemalloc
+
+    X, y, groups = letter
+    tracemalloc.start()
+    try:
+        with pytest.raises(ValueError, match="1000000 steps"):
+            DMPRegressor(dt=1e-12).fit(X, y, groups)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 50 * 2**20
+    with pytest.raises(ValueError, match="half"):
+        DMPRegressor(dt=5.0).fit(X, y, groups)
+    fine = DMPRegressor(dt=0.002).fit(X, y, groups)
+    assert fine.rollout_[0].size == pytest.approx(1.98 / 0.002 + 1, abs=1)
+
+
+def test_dmp_is_saved_by_skops(letter):
+    sio = pytest.importorskip("skops.io")
+    from movement_primitives.dmp import CouplingTermObstacleAvoidance2D
+
+    X, y, groups = letter
+    dmp = DMPRegressor().fit(X, y, groups)
+    coupled = dmp.avoid(CouplingTermObstacleAvoidance2D(dmp.predict(X[50:51])[0]))
+    for model in (dmp, coupled):
+        data = sio.dumps(model)
+        restored = sio.loads(data, trusted=sio.get_untrusted_types(data=data))
+        assert_allclose(restored.predict(X[:100]), model.predict(X[:100]), rtol=0)
+        assert_allclose(
+            restored.primitive().get_weights(), model.primitive().get_weights()
+        )
