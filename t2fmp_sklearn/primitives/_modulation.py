@@ -49,6 +49,11 @@ from ._rule_base import AUTO_THRESHOLD_FRACTION, VIA_COEF, centre_spacing
 from ._via_coefficients import DEFAULT_SMOOTHING, modulate_models
 from ._via_points import distinct_via_points
 
+#: Largest number of via-points with ``via_constraints``: the constrained least
+#: squares are a dense quadratic programme whose size grows with them (200 take
+#: some seconds).
+MAX_CONSTRAINED_VIA_POINTS = 200
+
 
 @cache
 def _parameter_names(cls):
@@ -185,7 +190,9 @@ class TrajectoryModulator(MetaEstimatorMixin, RuleBasedRegressor):
         via-point rules (Eq. (22) with Eq. (13)). A constraint's ``output`` names the
         output model, its ``rules`` the via-points by their row in ``via_inputs``
         (None: every via-point); ``bound`` is irrelevant (lower = upper). Bounds
-        without an ``input_range`` hold over the training inputs' range.
+        without an ``input_range`` hold over the training inputs' range. With
+        constraints, at most 200 via-points are accepted (the quadratic
+        programme is dense): more are refused before it is set up.
     solver_options : dict or None, default=None
         Keyword arguments of ``cvxpy.Problem.solve`` for ``via_constraints``.
 
@@ -468,6 +475,13 @@ class TrajectoryModulator(MetaEstimatorMixin, RuleBasedRegressor):
         :meth:`fit`, a new one in :meth:`modulate`)."""
         learned = self.learned_
         n_via = via_inputs.shape[0]
+        if self.via_constraints and n_via > MAX_CONSTRAINED_VIA_POINTS:
+            raise ValueError(
+                f"{n_via} via-points with via_constraints: at most "
+                f"{MAX_CONSTRAINED_VIA_POINTS} are allowed (the constrained least "
+                "squares are a dense quadratic programme). Use fewer via-points, or "
+                "no via_constraints."
+            )
         constraint_rows = self._constraint_rows(n_via) if n_via else {}
         # A pose primitive's rules meet the via-poses' positions and rotation vectors.
         if learned.transformer is not None:
@@ -537,8 +551,9 @@ class TrajectoryModulator(MetaEstimatorMixin, RuleBasedRegressor):
         NotFittedError
             If this modulator is not fitted.
         ValueError
-            If a shape disagrees with the training data, an input is not finite, or
-            two via-points have the same input and different values.
+            If a shape disagrees with the training data, an input is not finite,
+            two via-points have the same input and different values, or there are
+            more than 200 via-points with ``via_constraints``.
         """
         if not hasattr(self, "rules_"):  # the real-time path: a cheap check
             check_is_fitted(self)

@@ -883,3 +883,21 @@ def test_demo_section_reports_the_via_points_it_meets(tmp_path):
     assert "RMS acceleration" in notes
     pytest.importorskip("matplotlib")
     assert (tmp_path / "modulation.png").is_file()
+
+
+def test_too_many_constrained_via_points_are_refused_before_solving(
+    fitted, monkeypatch
+):
+    from t2fmp_sklearn.primitives import _via_rules
+
+    def never(*args, **kwargs):
+        raise AssertionError("the quadratic programme was set up")
+
+    monkeypatch.setattr(_via_rules, "_constrained_solution", never)
+    times = np.linspace(0.01, 1.97, 1000)[:, None]
+    bounded = _with(fitted, via_constraints=[OutputBounds(upper=1e3, output=0)])
+    with pytest.raises(ValueError, match="at most 200"):
+        bounded.modulate(times, fitted.predict(times))
+    # Without constraints the same via-points are accepted.
+    free = _with(fitted).modulate(times[::5], fitted.predict(times[::5]))
+    assert free.via_inputs_.shape == (200, 1)
