@@ -255,10 +255,11 @@ class FMPEC(MetaEstimatorMixin, RuleBasedRegressor):
         The inputs along which the trajectory is reproduced and checked, in
         trajectory order; the path between consecutive inputs (the straight line
         between them in the input space) is certified too. ``None``: the inputs of
-        the first demonstration (the rows of ``X`` of ``groups[0]``; without
-        ``groups``, the distinct rows of ``X`` in order of first appearance; for a
-        T2FMP fitted with ``time_alignment="dtw"``, the time stamps of its
-        alignment's reference). An int
+        the first demonstration in time order (the distinct rows of ``X`` of the
+        smallest label of ``groups``; without ``groups``, the distinct rows of
+        ``X``; sorted by the first input, then the next, so that the order of the
+        rows does not matter; for a T2FMP fitted with ``time_alignment="dtw"``,
+        the time stamps of its alignment's reference). An int
         ``n``: ``n`` inputs evenly spaced over the training range of a single input
         (300 in the experiments of the paper).
 
@@ -464,9 +465,9 @@ class FMPEC(MetaEstimatorMixin, RuleBasedRegressor):
         inputs = self.evaluation_inputs
         if inputs is None:
             if groups is not None:
-                return X[groups == groups[0]]
-            _, first = np.unique(X, axis=0, return_index=True)
-            return X[np.sort(first)]
+                X = X[groups == np.unique(groups)[0]]
+            # Distinct rows, sorted: time order, whatever the order of the rows.
+            return np.unique(X, axis=0)
         if isinstance(inputs, Integral):
             if X.shape[1] != 1:
                 raise ValueError(
@@ -505,8 +506,8 @@ class FMPEC(MetaEstimatorMixin, RuleBasedRegressor):
             Positions ``ξ`` (2 or 3 coordinates), in the frame of the environment.
         groups : array-like of shape (n_samples,), default=None
             Demonstration of each sample (the samples of a demonstration in order):
-            passed to the T2FMP (Eq. (8)), and its first demonstration gives the
-            default evaluation inputs.
+            passed to the T2FMP (Eq. (8)), and the demonstration of the smallest
+            label gives the default evaluation inputs.
 
         Returns
         -------

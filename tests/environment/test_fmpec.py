@@ -295,6 +295,28 @@ def test_evaluation_inputs_default_without_groups_are_the_distinct_inputs():
     np.testing.assert_array_equal(fmpec.evaluation_inputs_, X[:150])
 
 
+@pytest.mark.parametrize("with_groups", [True, False])
+def test_shuffled_rows_of_a_solved_scene_give_the_same_result(with_groups):
+    X, y, groups, _, _, origin = scene("disk")
+    solved = fitted("disk") if with_groups else None
+    if solved is None:
+        solved = FMPEC(
+            Type2FuzzyRegressor(8, random_state=0), environment("disk"), origin=origin
+        ).fit(X, y)
+    order = np.random.default_rng(0).permutation(X.shape[0])
+    shuffled = FMPEC(
+        Type2FuzzyRegressor(8, random_state=0), environment("disk"), origin=origin
+    ).fit(X[order], y[order], groups=groups[order] if with_groups else None)
+    np.testing.assert_array_equal(shuffled.evaluation_inputs_, np.unique(X)[:, None])
+    np.testing.assert_array_equal(
+        shuffled.evaluation_inputs_, solved.evaluation_inputs_
+    )
+    assert shuffled.converged_ == solved.converged_
+    np.testing.assert_allclose(
+        shuffled.trajectory_, solved.trajectory_, atol=1e-9 * np.ptp(y)
+    )
+
+
 # ---------------------------------------------------------------------------
 # Step D: a scaled copy of the original
 # ---------------------------------------------------------------------------
