@@ -209,7 +209,9 @@ class EnvironmentClassifier(
         parameters are searched as ``clusterer__max_condition``, ...
     gain : float, default=2.0
         The gain ``λ > 0`` of Eq. (29) (2 in [1]). The collision area grows with it:
-        the boundary is the level set ``J = λ η²``.
+        the boundary is the level set ``J = λ η²``. ``fit`` refuses a gain so
+        small (e.g. 5e-324) or so large that ``Γ`` of the cloud's own points
+        would overflow or vanish in floating point.
     max_samples : "auto", int or None, default="auto"
         The clustering uses at most this many points, drawn uniformly without
         replacement (with ``random_state``); ``η²`` and every prediction still use
@@ -382,8 +384,30 @@ class EnvironmentClassifier(
         floor = _loss_floor(X, X.shape[1], clusterer.cluster_volume)
         self.eta2_ = max(eta2, floor)
         self.threshold_ = self.gain * self.eta2_
+        self._check_threshold(float(np.max(losses)))
         self._n_features_out = self.n_clusters
         return self
+
+    def _check_threshold(self, largest_loss):
+        """Refuse a gain for which ``Γ`` of the cloud itself leaves the float range.
+
+        ``Γ = J / (λ η²)``: a ``λ η²`` below the smallest normal float, or for
+        which the largest loss of the cloud divided by it overflows, would give
+        infinite (free) scores to the cloud's own points; an infinite ``λ η²``
+        zero scores everywhere.
+        """
+        threshold = np.float64(self.threshold_)
+        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+            cloud_score = np.float64(largest_loss) / threshold
+        if not (np.finfo(np.float64).tiny <= threshold < np.inf) or not np.isfinite(
+            cloud_score
+        ):
+            raise ValueError(
+                f"gain={self.gain!r} is out of range for this cloud (η² = "
+                f"{self.eta2_:.3g}): the threshold gain * η² = {threshold:.3g} makes "
+                "Γ = J / (gain * η²) overflow or vanish on the cloud itself. Use a "
+                "gain nearer 1 (the paper's is 2)."
+            )
 
     def _validate_positions(self, X):
         check_is_fitted(self)

@@ -428,6 +428,27 @@ def test_bad_positions_and_parameters_raise_clear_errors():
         EnvironmentClassifier(5).fit(X, sample_weight=np.r_[np.ones(4), np.zeros(496)])
 
 
+@pytest.mark.parametrize("gain, unit", [(5e-324, 1.0), (1e-310, 1.0), (1e308, 100.0)])
+def test_gains_for_which_gamma_leaves_the_float_range_are_refused(gain, unit):
+    X = unit * make_point_cloud("torus", 500, random_state=0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # a clear error, not a RuntimeWarning
+        with pytest.raises(ValueError, match="gain=.* is out of range"):
+            EnvironmentClassifier(5, gain=gain, random_state=0).fit(X)
+
+
+@pytest.mark.parametrize("gain", [1e-300, 1e-6, 1e6])
+def test_extreme_gains_within_range_keep_the_cloud_classified(gain):
+    X = make_point_cloud("torus", 500, random_state=0)
+    env = EnvironmentClassifier(5, gain=gain, random_state=0).fit(X)
+    gamma = env.score_samples(X)
+    assert np.all(np.isfinite(gamma))
+    # A tiny gain shrinks the collision area to the centres, a huge one grows it
+    # over the whole cloud.
+    fraction = np.mean(env.predict(X) == -1)
+    assert fraction < 0.05 if gain < 1 else fraction == 1.0
+
+
 # ---------------------------------------------------------------------------
 # The clusterer
 # ---------------------------------------------------------------------------
