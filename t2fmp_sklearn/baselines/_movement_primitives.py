@@ -521,7 +521,8 @@ class DMPRegressor(BaselineRegressor):
         dmp.imitate(grid, mean, regularization_coefficient=self.regularization)
         self.weights_ = dmp.get_weights().reshape(Y.shape[1], -1).copy()
         self.start_, self.goal_ = np.array(dmp.start_y), np.array(dmp.goal_y)
-        self._set_rollout(dmp, None)
+        for name, value in self._rollout(dmp, None).items():
+            setattr(self, name, value)
         return self
 
     def _new_dmp(self):
@@ -558,8 +559,8 @@ class DMPRegressor(BaselineRegressor):
         start, end = self.time_range_
         return end - start if end > start else 1.0
 
-    def _set_rollout(self, dmp, coupling_term):
-        """Integrate the DMP (with a coupling term) and store the rollout."""
+    def _rollout(self, dmp, coupling_term):
+        """Integrate the DMP (with a coupling term): the rollout's fitted attributes."""
         if coupling_term is not None:
             coupling_term = PhaseCoupling(
                 coupling_term, self.output_offset_, self.output_scale_, self._duration()
@@ -573,13 +574,15 @@ class DMPRegressor(BaselineRegressor):
                 "The DMP rollout diverged (non-finite positions); lower the gains "
                 "or check the coupling term."
             )
-        self.rollout_breakpoints_, self.rollout_coef_ = rollout_spline(
-            phases, positions
-        )
-        self.rollout_ = (
-            self.time_range_[0] + phases * self._duration(),
-            self.output_offset_ + self.output_scale_ * positions,
-        )
+        breakpoints, coefficients = rollout_spline(phases, positions)
+        return {
+            "rollout_breakpoints_": breakpoints,
+            "rollout_coef_": coefficients,
+            "rollout_": (
+                self.time_range_[0] + phases * self._duration(),
+                self.output_offset_ + self.output_scale_ * positions,
+            ),
+        }
 
     def avoid(self, coupling_term):
         """The trajectory integrated with a coupling term; a new fitted estimator.
@@ -619,7 +622,8 @@ class DMPRegressor(BaselineRegressor):
             "int_dt_",
         ):
             setattr(coupled, name, getattr(self, name))
-        coupled._set_rollout(coupled.primitive(), coupling_term)
+        for name, value in self._rollout(self.primitive(), coupling_term).items():
+            setattr(coupled, name, value)
         return coupled
 
     def _rollout_values(self, X, order):
