@@ -116,9 +116,13 @@ def _edited_system(upper, regularization, rhs, inputs, covariances, rows, gamma)
         return EditedSystem.whole(upper, rhs)
     rows = (rows[:, None] * n_outputs + np.arange(n_outputs)).ravel()
     appended = slice(n_kept, None)
-    cross = np.kron(
-        rbf_kernel(inputs[:n_kept], inputs[appended], gamma), np.eye(n_outputs)
-    )
+    n_appended = inputs.shape[0] - n_kept
+    if n_kept:
+        cross = np.kron(
+            rbf_kernel(inputs[:n_kept], inputs[appended], gamma), np.eye(n_outputs)
+        )
+    else:  # every fitted entry replaced (a database of one input)
+        cross = np.zeros((0, n_appended * n_outputs))
     corner = kmp_system(inputs[appended], covariances[appended], gamma, regularization)
     return EditedSystem(upper, rows, cross, corner, rhs)
 

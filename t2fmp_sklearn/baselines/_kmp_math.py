@@ -215,8 +215,8 @@ def data_scales(X, Y):
     Raises
     ------
     ValueError
-        If a squared scale overflows the float range (data beyond about
-        1e154 in magnitude).
+        If a squared scale leaves the float range (data beyond about 1e154 in
+        magnitude, or a spread below about 1e-154).
     """
     scales = []
     for name, values, reduce in (("X", X, np.sum), ("y", Y, np.mean)):
@@ -224,10 +224,11 @@ def data_scales(X, Y):
         with np.errstate(over="ignore"):
             floor = _SCALE_FLOOR * peak**2 if peak > 0 else np.float64(1.0)
             scale = float(max(reduce(variances), floor))
-        if not np.isfinite(scale):
+        if not (np.isfinite(scale) and scale >= np.finfo(np.float64).tiny):
             raise ValueError(
-                f"The squared scale of {name} overflows (values up to {peak:.3g}); "
-                f"rescale {name} (e.g. divide it by its largest magnitude)."
+                f"The squared scale of {name} leaves the float range (values up to "
+                f"{peak:.3g}, squared scale {scale:.3g}); rescale {name} (e.g. divide "
+                "it by its largest magnitude)."
             )
         scales.append(scale)
     return tuple(scales)

@@ -511,7 +511,17 @@ def test_modulation_beyond_the_system_limit_is_refused(letter, kmp, monkeypatch)
     assert kmp.modulate(times[:5], kmp.predict(times[:5])).dual_coef_.shape == (105, 2)
 
 
-def test_overflowing_data_scale_is_refused(letter):
+@pytest.mark.parametrize("factor", [1e300, 1e-300])
+def test_data_scales_beyond_the_float_range_are_refused(letter, factor):
     X, y, _ = letter
-    with pytest.raises(ValueError, match="overflows"):
-        KMPRegressor(n_components=3, random_state=0).fit(X, y * 1e300)
+    with pytest.raises(ValueError, match="y leaves the float range"):
+        KMPRegressor(n_components=3, random_state=0).fit(X, y * factor)
+
+
+def test_a_via_point_may_replace_the_only_reference_entry(letter):
+    X, y, _ = letter
+    kmp = KMPRegressor(n_components=3, random_state=0).fit(np.zeros_like(X), y)
+    assert kmp.reference_inputs_.shape == (1, 1)
+    via = kmp.modulate([[0.0]], [[1.0, -2.0]], via_covariance=1e-10)
+    assert via.reference_inputs_.shape == (1, 1)
+    assert_allclose(via.predict([[0.0]]), [[1.0, -2.0]], atol=1e-6)
