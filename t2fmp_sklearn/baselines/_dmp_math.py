@@ -25,7 +25,8 @@ def phase_average(demos, n_steps):
 
     Every demonstration is mapped to its own phase ``(t − t_0) / (t_end − t_0)``
     (the sample index when it has no duration), so that demonstrations of
-    different durations are averaged synchronised, stroke with stroke.
+    different durations are averaged synchronised, stroke with stroke. Samples
+    of a demonstration at the same time count by their mean.
 
     Parameters
     ----------
@@ -43,10 +44,17 @@ def phase_average(demos, n_steps):
     grid = np.linspace(0.0, 1.0, n_steps)
     total = 0.0
     for times, outputs in demos:
-        shifted = times - times[0]
-        if not shifted[-1] > 0:
-            shifted = np.arange(times.size, dtype=float)
-        phase = shifted / shifted[-1]
+        if times[-1] > times[0]:
+            # Samples at the same time (stacked demonstrations) by their mean.
+            times, inverse, counts = np.unique(
+                times, return_inverse=True, return_counts=True
+            )
+            sums = np.zeros((times.size, outputs.shape[1]))
+            np.add.at(sums, inverse.ravel(), outputs)
+            outputs = sums / counts[:, None]
+            phase = (times - times[0]) / (times[-1] - times[0])
+        else:
+            phase = np.linspace(0.0, 1.0, times.size)
         total = total + np.column_stack([np.interp(grid, phase, y) for y in outputs.T])
     return grid, total / len(demos)
 

@@ -48,6 +48,9 @@ from ._promp_math import (
 
 #: How the optional dependency is installed, for the error that names it.
 _INSTALL = 'pip install "t2fmp-sklearn[baselines]"'
+#: Distinct times closer than this many float steps of their magnitude have lost
+#: their precision.
+_RESOLUTION_STEPS = 1e4
 #: Largest ``n_steps · n_outputs`` of one ProMP demonstration: ``ProMP.imitate``
 #: forms dense matrices of that size squared (128 MB each at this limit).
 MAX_PROMP_DEMO_SIZE = 4000
@@ -116,11 +119,15 @@ def _phases(times):
 
 
 def _check_demonstrations(estimator, demos):
-    """Refuse demonstrations without a phase: one sample, or repeated times.
+    """Refuse demonstrations without a phase: one sample, or times at the float
+    resolution.
 
     A demonstration whose samples all have the same time is read by sample
-    index; one with some repeated times cannot be ordered (times with a large
-    offset, e.g. ``t + 1e15``, collapse so).
+    index. Repeated times are allowed (stacked demonstrations without
+    ``groups``), but distinct times closer than 1e4 float steps of their
+    magnitude have lost their precision (times with a large offset, e.g.
+    ``t + 1e15`` for steps of 0.02, collapse so): their order and spacing are
+    no longer the data's.
     """
     name = type(estimator).__name__
     short = [k for k, (times, _) in enumerate(demos) if times.size < 2]
@@ -130,18 +137,25 @@ def _check_demonstrations(estimator, demos):
             f"needs at least 2 samples, but demonstration(s) {short[:5]} (in the "
             "order of their labels) have 1."
         )
-    repeated = [
+    coarse = [
         k
         for k, (times, _) in enumerate(demos)
-        if times[-1] > times[0] and np.any(np.diff(times) == 0)
+        if _time_step(times) < _RESOLUTION_STEPS * np.spacing(np.max(np.abs(times)))
     ]
-    if repeated:
+    if coarse:
         raise ValueError(
-            f"{name}: demonstration(s) {repeated[:5]} (in the order of their "
-            "labels) have repeated times, so their samples have no order in "
-            "phase. Times far from 0 lose precision (e.g. t + 1e15): subtract "
-            "their offset."
+            f"{name}: the times of demonstration(s) {coarse[:5]} (in the order of "
+            "their labels) are spaced at the float resolution of their magnitude, "
+            "so their order and spacing are lost. Times far from 0 lose precision "
+            "(e.g. t + 1e15): subtract their offset."
         )
+
+
+def _time_step(times):
+    """The smallest positive step between the sorted times (inf if none)."""
+    steps = np.diff(times)
+    steps = steps[steps > 0]
+    return float(np.min(steps)) if steps.size else np.inf
 
 
 class ProMPRegressor(BaselineRegressor):
@@ -509,7 +523,7 @@ class DMPRegressor(BaselineRegressor):
             )
         # Times without duration are read as sample indices (phase per sample).
         self.time_range_ = (start, end)
-        n_steps = max(3, round(np.mean([times.size for times, _ in demos])))
+        n_steps = max(3, round(np.mean([np.unique(t).size for t, _ in demos])))
         dt = None if self.dt is None else self.dt / (duration if duration > 0 else 1.0)
         self.dt_, self.int_dt_ = integration_steps(dt, n_steps)
         self.output_offset_, self.output_scale_ = output_standardization(Y)

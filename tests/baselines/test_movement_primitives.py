@@ -305,8 +305,10 @@ def test_dmp_is_the_same_in_any_units_and_offsets(
 @pytest.mark.parametrize("Estimator", ESTIMATORS)
 def test_times_that_lost_their_precision_are_refused(letter, Estimator):
     X, y, groups = letter
-    with pytest.raises(ValueError, match="repeated times"):
+    with pytest.raises(ValueError, match="float resolution"):
         Estimator().fit(X + 1e15, y, groups)
+    # Times with a moderate offset keep their precision.
+    assert np.all(np.isfinite(Estimator().fit(X + 1e6, y, groups).predict(X + 1e6)))
     with pytest.raises(ValueError, match="at least 2 samples"):
         Estimator().fit(X, y, np.arange(X.shape[0]))
 
@@ -343,3 +345,13 @@ def test_dmp_is_saved_by_skops(letter):
         assert_allclose(
             restored.primitive().get_weights(), model.primitive().get_weights()
         )
+
+
+def test_dmp_without_groups_learns_the_mean_at_repeated_times(letter):
+    X, y, groups = letter
+    stacked = DMPRegressor().fit(X, y)  # one demonstration, each time 5 times
+    grouped = DMPRegressor().fit(X, y, groups)
+    query = X[:100]
+    assert np.max(np.abs(stacked.predict(query) - grouped.predict(query))) <= (
+        1e-9 * _extent(y)
+    )
