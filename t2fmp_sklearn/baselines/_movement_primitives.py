@@ -387,6 +387,8 @@ class ProMPRegressor(BaselineRegressor):
             "n_demonstrations_",
         ):
             setattr(modulated, name, getattr(self, name))
+        if hasattr(self, "feature_names_in_"):
+            modulated.feature_names_in_ = self.feature_names_in_
         modulated.promp_ = (
             _movement_primitives()[0]
             .ProMP(self.n_outputs_, self.n_weights_per_dim)
@@ -636,6 +638,8 @@ class DMPRegressor(BaselineRegressor):
             "int_dt_",
         ):
             setattr(coupled, name, getattr(self, name))
+        if hasattr(self, "feature_names_in_"):
+            coupled.feature_names_in_ = self.feature_names_in_
         for name, value in self._rollout(self.primitive(), coupling_term).items():
             setattr(coupled, name, value)
         return coupled

@@ -2,6 +2,7 @@
 
 import pickle
 import sys
+import warnings
 
 import numpy as np
 import pytest
@@ -355,3 +356,22 @@ def test_dmp_without_groups_learns_the_mean_at_repeated_times(letter):
     assert np.max(np.abs(stacked.predict(query) - grouped.predict(query))) <= (
         1e-9 * _extent(y)
     )
+
+
+def test_derived_estimators_keep_the_feature_names(letter):
+    pd = pytest.importorskip("pandas")
+    from movement_primitives.dmp import CouplingTermObstacleAvoidance2D
+
+    X, y, groups = letter
+    frame = pd.DataFrame({"t": X[:, 0]})
+    promp = ProMPRegressor().fit(frame, y, groups)
+    dmp = DMPRegressor().fit(frame, y, groups)
+    derived = [
+        promp.modulate([[1.0]], [[0.0, 0.0]]),
+        dmp.avoid(CouplingTermObstacleAvoidance2D(np.array([50.0, 50.0]))),
+    ]
+    for model in derived:
+        assert list(model.feature_names_in_) == ["t"]
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            assert model.predict(frame[:3]).shape == (3, 2)
