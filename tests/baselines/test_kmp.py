@@ -496,6 +496,8 @@ def test_huge_database_is_refused_before_allocation():
     finally:
         tracemalloc.stop()
     assert peak < 200 * 2**20
+    with pytest.raises(ValueError, match="at most 8000 rows"):
+        KMPRegressor(n_components=3, n_reference=100_000, random_state=0).fit(t, y)
     # A bounded database of the same data fits.
     kmp = KMPRegressor(n_components=3, n_reference=200, random_state=0).fit(t, y)
     assert kmp.reference_inputs_.shape == (200, 1)
