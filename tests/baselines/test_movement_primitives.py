@@ -2,6 +2,7 @@
 
 import pickle
 import sys
+import warnings
 
 import numpy as np
 import pytest
@@ -168,3 +169,209 @@ def test_missing_package_names_the_extra(letter, monkeypatch):
     monkeypatch.setitem(sys.modules, "movement_primitives", None)
     with pytest.raises(ImportError, match=r"t2fmp-sklearn\[baselines\]"):
         ProMPRegressor().fit(*letter)
+
+
+def test_promp_predictions_are_the_packages_trajectories(letter, promp):
+    X, _, _ = letter
+    phase = np.linspace(0.0, 1.0, 100)
+    mean, std = promp.predict(X[:100], return_std=True)
+    standard_mean = promp.promp_.mean_trajectory(phase)
+    standard_var = promp.promp_.var_trajectory(phase)
+    assert_allclose(mean, promp.output_offset_ + promp.output_scale_ * standard_mean)
+    assert_allclose(std, promp.output_scale_ * np.sqrt(standard_var), rtol=1e-7)
+
+
+@pytest.mark.parametrize("n_via", [60, 100, 200])
+def test_promp_conditions_stably_through_many_of_its_own_points(letter, promp, n_via):
+    X, y, _ = letter
+    extent = _extent(y)
+    times = np.linspace(0.0, 1.98, n_via)[:, None]
+    dense = np.linspace(0.0, 1.98, 500)[:, None]
+    # A trajectory of the primitive: one of its weight samples, through the
+    # package's own sampler at the via-phases.
+    rng = np.random.RandomState(n_via)
+    phases = np.append(times[:, 0] / 1.98, 1.0)
+    sample = promp.promp_.sample_trajectories(phases, 1, rng)[0, :-1]
+    for target in (
+        promp.predict(times),
+        promp.output_offset_ + promp.output_scale_ * sample,
+    ):
+        modulated = promp.modulate(times, target)
+        assert np.max(np.abs(modulated.predict(times) - target)) <= 1e-3 * extent
+        path, std = modulated.predict(dense, return_std=True)
+        assert np.all(np.isfinite(std))
+        assert np.max(np.abs(path)) <= 2.0 * np.max(np.abs(y))
+
+
+def test_promp_refuses_conflicting_via_points_and_merges_repeated_ones(promp):
+    with pytest.raises(ValueError, match="Conflicting via-points \\[0, 2\\]"):
+        promp.modulate([[0.5], [1.0], [0.5]], [[1.0, 2.0], [0.0, 0.0], [1.5, 2.0]])
+    repeated = promp.modulate(
+        [[0.5], [1.0], [0.5]], [[1.0, 2.0], [0.0, 0.0], [1.0, 2.0]]
+    )
+    once = promp.modulate([[0.5], [1.0]], [[1.0, 2.0], [0.0, 0.0]])
+    assert_allclose(repeated.predict([[0.3], [0.5]]), once.predict([[0.3], [0.5]]))
+    # A free output does not conflict with an asked one.
+    both = promp.modulate([[0.5], [0.5]], [[1.0, np.nan], [np.nan, 2.0]])
+    assert_allclose(both.predict([[0.5]]), [[1.0, 2.0]], atol=1e-6)
+
+
+def test_promp_is_the_same_in_any_output_units_and_offsets(letter, promp):
+    X, y, groups = letter
+    base = promp.predict(X[:100])
+    for factor, offset in ((1.0, 1e3), (1e300, 0.0), (1e-300, 0.0)):
+        moved = ProMPRegressor().fit(X, factor * y + offset, groups)
+        mean, std = moved.predict(X[:100], return_std=True)
+        assert np.all(np.isfinite(mean)) and np.all(np.isfinite(std))
+        assert np.max(np.abs((mean - offset) / factor - base)) <= 1e-3 * _extent(y)
+        via = moved.modulate([[1.0]], [[factor * 2.0 + offset, np.nan]])
+        assert_allclose(via.predict([[1.0]])[0, 0], factor * 2.0 + offset, rtol=1e-6)
+
+
+def test_promp_validates_y_and_its_groups(letter):
+    X, y, groups = letter
+    with_none = y.astype(object)
+    with_none[3, 0] = None
+    with pytest.raises(ValueError, match="finite"):
+        ProMPRegressor().fit(X, with_none, groups)
+    with pytest.raises(ValueError, match="at least 2 samples"):
+        ProMPRegressor().fit(X, y, np.arange(X.shape[0]))
+    lonely = groups.copy()
+    lonely[0] = 99
+    with pytest.raises(ValueError, match="at least 2 samples"):
+        ProMPRegressor().fit(X, y, lonely)
+
+
+def test_promp_sizes_are_bounded_before_allocation():
+    import tracemalloc
+
+    t = np.linspace(0.0, 1.0, 100_000)[:, None]
+    y = np.column_stack([np.sin(t[:, 0]), np.cos(t[:, 0])])
+    tracemalloc.start()
+    try:
+        with pytest.raises(ValueError, match="Resample"):
+            ProMPRegressor().fit(t, y)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 100 * 2**20
+    with pytest.raises(ValueError, match="n_weights_per_dim"):
+        ProMPRegressor(n_weights_per_dim=201).fit(t[::1000], y[::1000])
+    with pytest.raises(ValueError, match="at most 100"):
+        ProMPRegressor(n_weights_per_dim=150).fit(t[::1000], y[::1000])
+
+
+@pytest.mark.parametrize("Estimator", ESTIMATORS)
+def test_demonstrations_of_different_durations_give_the_synchronised_shape(
+    letter, Estimator
+):
+    X, y, groups = letter
+    durations = np.array([0.6, 0.8, 1.0, 1.3, 1.7])[groups]
+    stretched = X * durations[:, None]
+    phase = np.linspace(0.0, 1.0, 300)[:, None]
+    synchronised = Estimator().fit(X, y, groups).predict(phase * X.max())
+    varied = Estimator().fit(stretched, y, groups).predict(phase * stretched.max())
+    assert np.max(np.abs(varied - synchronised)) <= 0.01 * _extent(y)
+
+
+def test_dmp_holds_its_end_state_beyond_the_rollout(letter):
+    X, y, groups = letter
+    dmp = DMPRegressor().fit(X, y, groups)
+    start, end = dmp.predict([[X.min()], [X.max()]])
+    far = dmp.predict([[-5.0], [-1.0], [3.0], [50.0]])
+    assert_allclose(far, [start, start, end, end])
+    assert np.all(np.abs(far) <= np.max(np.abs(y)))
+    _, velocity, acceleration = dmp.predict_derivatives([[-1.0], [3.0]])
+    assert_allclose(velocity, 0.0)
+    assert_allclose(acceleration, 0.0)
+    assert dmp.rollout_[0][-1] == pytest.approx(X.max())
+
+
+@pytest.mark.parametrize(
+    "time_factor, time_offset, output_factor",
+    [(1e150, 0.0, 1.0), (1e-150, 0.0, 1.0), (1.0, 1e6, 1.0), (1.0, 0.0, 1e300)],
+)
+def test_dmp_is_the_same_in_any_units_and_offsets(
+    letter, time_factor, time_offset, output_factor
+):
+    X, y, groups = letter
+    query = X[:100]
+    base = DMPRegressor().fit(X, y, groups).predict(query)
+    moved = DMPRegressor().fit(X * time_factor + time_offset, y * output_factor, groups)
+    result = moved.predict(query * time_factor + time_offset) / output_factor
+    assert np.all(np.isfinite(result))
+    assert np.max(np.abs(result - base)) <= 1e-6 * _extent(y)
+
+
+@pytest.mark.parametrize("Estimator", ESTIMATORS)
+def test_times_that_lost_their_precision_are_refused(letter, Estimator):
+    X, y, groups = letter
+    with pytest.raises(ValueError, match="float resolution"):
+        Estimator().fit(X + 1e15, y, groups)
+    # Times with a moderate offset keep their precision.
+    assert np.all(np.isfinite(Estimator().fit(X + 1e6, y, groups).predict(X + 1e6)))
+    with pytest.raises(ValueError, match="at least 2 samples"):
+        Estimator().fit(X, y, np.arange(X.shape[0]))
+
+
+def test_dmp_rollout_length_is_bounded_before_allocation(letter):
+    import tracemalloc
+
+    X, y, groups = letter
+    tracemalloc.start()
+    try:
+        with pytest.raises(ValueError, match="1000000 steps"):
+            DMPRegressor(dt=1e-12).fit(X, y, groups)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 50 * 2**20
+    with pytest.raises(ValueError, match="half"):
+        DMPRegressor(dt=5.0).fit(X, y, groups)
+    fine = DMPRegressor(dt=0.002).fit(X, y, groups)
+    assert fine.rollout_[0].size == pytest.approx(1.98 / 0.002 + 1, abs=1)
+
+
+def test_dmp_is_saved_by_skops(letter):
+    sio = pytest.importorskip("skops.io")
+    from movement_primitives.dmp import CouplingTermObstacleAvoidance2D
+
+    X, y, groups = letter
+    dmp = DMPRegressor().fit(X, y, groups)
+    coupled = dmp.avoid(CouplingTermObstacleAvoidance2D(dmp.predict(X[50:51])[0]))
+    for model in (dmp, coupled):
+        data = sio.dumps(model)
+        restored = sio.loads(data, trusted=sio.get_untrusted_types(data=data))
+        assert_allclose(restored.predict(X[:100]), model.predict(X[:100]), rtol=0)
+        assert_allclose(
+            restored.primitive().get_weights(), model.primitive().get_weights()
+        )
+
+
+def test_dmp_without_groups_learns_the_mean_at_repeated_times(letter):
+    X, y, groups = letter
+    stacked = DMPRegressor().fit(X, y)  # one demonstration, each time 5 times
+    grouped = DMPRegressor().fit(X, y, groups)
+    query = X[:100]
+    assert np.max(np.abs(stacked.predict(query) - grouped.predict(query))) <= (
+        1e-9 * _extent(y)
+    )
+
+
+def test_derived_estimators_keep_the_feature_names(letter):
+    pd = pytest.importorskip("pandas")
+    from movement_primitives.dmp import CouplingTermObstacleAvoidance2D
+
+    X, y, groups = letter
+    frame = pd.DataFrame({"t": X[:, 0]})
+    promp = ProMPRegressor().fit(frame, y, groups)
+    dmp = DMPRegressor().fit(frame, y, groups)
+    derived = [
+        promp.modulate([[1.0]], [[0.0, 0.0]]),
+        dmp.avoid(CouplingTermObstacleAvoidance2D(np.array([50.0, 50.0]))),
+    ]
+    for model in derived:
+        assert list(model.feature_names_in_) == ["t"]
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            assert model.predict(frame[:3]).shape == (3, 2)
