@@ -17,6 +17,11 @@ modulations alone.
 
 A front *dominates* another when every point of the other is matched or beaten in
 both coordinates by some point of the first (weak Pareto dominance of the sets).
+Only settings that pass through the via-points (within :data:`EXACT` of the extent)
+enter the fronts: a ProMP with a via-point variance above 0 diverges less because it
+misses them. A method may reach lower Em than the T2FMP does at any setting; the
+share of its front dominated *within the T2FMP's range of Em* says how the two
+compare where both have settings.
 """
 
 import numpy as np
@@ -50,6 +55,9 @@ T2FMP_RULE_SMOOTHING = (0.0, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0)
 #: The smaller sweep of ``--quick``.
 QUICK_RULES = (6, 20)
 QUICK_RULE_SMOOTHING = (0.0, 0.1, 1.0)
+
+#: Largest via-point error, relative to the extent, of a setting on a front.
+EXACT = 1e-4
 
 #: KMP's γ as multiples of its data-scaled default.
 KMP_GAMMA_FACTORS = (0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0)
@@ -181,7 +189,8 @@ def front_summary(rows, jerk="change RMS jerk"):
         Indexed by (source, letter).
     """
     out = []
-    for (source, letter), group in rows.groupby(["source", "letter"], sort=False):
+    exact = rows[rows["via error / extent"] <= EXACT]
+    for (source, letter), group in exact.groupby(["source", "letter"], sort=False):
         points = {
             method: part[["Em", jerk]].to_numpy()
             for method, part in group.groupby("method", sort=False)
@@ -190,11 +199,22 @@ def front_summary(rows, jerk="change RMS jerk"):
         t2fmp = group[group.method == "T2FMP"].reset_index(drop=True)
         on_front = front_mask(points["T2FMP"])
         default = int(np.flatnonzero(t2fmp.setting == T2FMP_DEFAULT)[0])
+        reach = fronts["T2FMP"][:, 0].min()
         entry = {"source": source, "letter": letter}
         for other in ("KMP", "ProMP"):
-            share = dominated_fraction(fronts["T2FMP"], fronts[other])
+            if other not in fronts:
+                continue
+            theirs = fronts[other]
+            share = dominated_fraction(fronts["T2FMP"], theirs)
             entry[f"{other} front dominated (share)"] = share
             entry[f"T2FMP dominates {other}"] = share == 1.0
+            within = theirs[theirs[:, 0] >= reach]
+            entry[f"{other}: share within T2FMP's Em range"] = (
+                dominated_fraction(fronts["T2FMP"], within) if len(within) else np.nan
+            )
+        entry["T2FMP's lowest Em"] = reach
+        if "KMP" in fronts:
+            entry["KMP's lowest Em"] = fronts["KMP"][:, 0].min()
         entry["default on T2FMP front"] = bool(on_front[default])
         entry["T2FMP settings on its front"] = f"{on_front.sum()} of {on_front.size}"
         if not on_front[default]:
@@ -212,6 +232,7 @@ def plot_fronts(rows, path, jerk="change RMS jerk"):
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
 
     cases = list(rows.groupby(["source", "letter"], sort=False))
     n_cols = min(len(cases), 6)
@@ -224,9 +245,11 @@ def plot_fronts(rows, path, jerk="change RMS jerk"):
         for method, part in group.groupby("method", sort=False):
             p = part[["Em", jerk]].to_numpy()
             ax.plot(*p.T, "o", ms=3, color=styles[method], alpha=0.4)
-            front = p[front_mask(p)]
+            exact = p[part["via error / extent"].to_numpy() <= EXACT]
+            front = exact[front_mask(exact)]
             front = front[np.argsort(front[:, 0])]
             ax.plot(*front.T, "-", color=styles[method], label=method)
+            ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
             if method == "T2FMP":
                 default = part[part.setting == T2FMP_DEFAULT][["Em", jerk]]
                 ax.plot(*default.to_numpy().T, "*", ms=11, color="k")

@@ -654,9 +654,13 @@ def main(args):
             "(via_coef='global'); KMP's γ (refitted, multiples of its data-scaled "
             "default); ProMP's via-point variance (multiples of the squared "
             "extent; above 0 it no longer passes through the via-points). "
-            f"Jerk: {_JERK_NOTES[kind]} `share`: the fraction of the other "
-            "method's front matched or beaten in both coordinates by a point of "
-            "the T2FMP's front; `dominates`: all of it. Figure: "
+            f"Jerk: {_JERK_NOTES[kind]} Fronts of the settings that pass "
+            "through the via-points (within 1e-4 of the extent; ProMP's above 0 "
+            "variance do not, drawn as points only). `share`: the fraction of the "
+            "other method's front matched or beaten in both coordinates by a point "
+            "of the T2FMP's front; `dominates`: all of it; `within T2FMP's Em "
+            "range`: the same share among the other's settings whose Em the "
+            "T2FMP reaches. Figure: "
             f"`modulation_pareto_{kind}.png` beside this file (star: the T2FMP's "
             "default).",
             float_format="{:.3g}",

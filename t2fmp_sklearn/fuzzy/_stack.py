@@ -13,7 +13,8 @@ from functools import cached_property
 import numpy as np
 
 from .._fuzzy_math import block_memberships, norm_factors
-from ._blend import LineRow, PackedBlend, blend, interval_weights
+from ._blend import PackedBlend, blend, interval_weights
+from ._blend_row import LineRow
 from ._intervals import INTERVALS
 
 #: The arrays of a stack that depend on the antecedents only (shared by the stacks
@@ -114,7 +115,7 @@ class ModelStack:
     @cached_property
     def line_row(self):
         """The one-sample, one-input path in the data's units
-        (``_blend.LineRow``), or None where it does not apply: several inputs,
+        (``_blend_row.LineRow``), or None where it does not apply: several inputs,
         a model off the packed path, or block-diagonal gains too large."""
         if self.n_inputs != 1 or self.packed.size < self.shape[0]:
             return None
