@@ -4,15 +4,14 @@ A model file holds a dict: the fitted estimator the later commands use, the
 demonstrations it was learnt from (``t2fmp avoid`` fits FMPEC on them), the names
 and units of the columns, the via-points of ``t2fmp replan`` and the obstacle and
 certificate of ``t2fmp avoid``. It is written with :func:`skops.io.dump` (extra
-``export``), never with pickle, and read by :func:`_load_trusted`, the one place
-that decides which types a file may hold: an explicit list of the package's
-estimator classes and of the types they hold, besides the primitives, containers,
-NumPy arrays and scikit-learn estimators skops trusts itself. A file that holds
-anything else is refused before any of it is built.
+``export``), never with pickle, and read by
+:func:`~t2fmp_sklearn.export.load_estimator`, the one place that decides which
+types a file may hold: an explicit list of the package's estimator classes and of
+the types they hold, besides the primitives, containers, NumPy arrays and
+scikit-learn estimators skops trusts itself. A file that holds anything else is
+refused before any of it is built.
 """
 
-import json
-import zipfile
 from pathlib import Path
 
 #: The ``format`` entry of a model file, and its layout version.
@@ -50,44 +49,12 @@ def _skops_io():
     return skops.io
 
 
-def _qualified(cls):
-    """The name under which skops reports a class: ``module.Name``."""
-    return f"{cls.__module__}.{cls.__qualname__}"
-
-
-def allowed_types():
-    """The type names a model file may hold beyond skops's own trusted types.
-
-    The classes are named through their public import paths and their names
-    taken from the class objects, so that the list follows a class that moves
-    between private modules; no name prefix and no function is trusted.
-
-    Returns
-    -------
-    names : frozenset of str
-    """
-    from .cluster import GKClustering
-    from .environment import FMPEC, CollisionPlane, EnvironmentClassifier
-    from .fuzzy import RuleSet, Type2FuzzyModel, Type2FuzzyRegressor
-    from .primitives import LearnedPrimitive, ModulationReference, TrajectoryModulator
-
-    classes = (
-        Type2FuzzyRegressor,  # t2fmp fit
-        RuleSet,  # its fitted rules_
-        Type2FuzzyModel,  # one output model of a rule set
-        TrajectoryModulator,  # t2fmp replan
-        ModulationReference,  # the modulator's learned least squares
-        LearnedPrimitive,  # the modulator's learned models
-        FMPEC,  # t2fmp avoid
-        CollisionPlane,  # FMPEC's planes_
-        EnvironmentClassifier,  # FMPEC's environment_
-        GKClustering,  # an environment's or a T2FMP's clusterer parameter
-    )
-    return frozenset(_qualified(cls) for cls in classes)
-
-
 def _load_trusted(path):
     """Load a skops file whose types are all trusted, else raise a ValueError.
+
+    The one allow-list of the package decides:
+    :func:`~t2fmp_sklearn.export.load_estimator` and its
+    :func:`~t2fmp_sklearn.export.trusted_types`.
 
     Parameters
     ----------
@@ -99,18 +66,10 @@ def _load_trusted(path):
     content : object
         What the file holds.
     """
-    sio = _skops_io()
-    data = path.read_bytes()  # read once: what is checked is what is loaded
-    try:
-        untrusted = sio.get_untrusted_types(data=data)
-        refused = sorted(set(untrusted) - allowed_types())
-        if refused:
-            raise ValueError(
-                f"{path}: the file holds types that t2fmp does not load: {refused}."
-            )
-        return sio.loads(data, trusted=list(untrusted))
-    except (zipfile.BadZipFile, json.JSONDecodeError, KeyError, TypeError) as error:
-        raise ValueError(f"{path}: not a readable model file ({error}).") from error
+    _skops_io()  # the ImportError that names the extra
+    from .export import load_estimator
+
+    return load_estimator(path)
 
 
 def save_model(path, content):

@@ -17,6 +17,17 @@ import numpy as np
 
 from ..fuzzy import RuleSet, Type2FuzzyModel
 
+
+class ModelFileError(ValueError):
+    """A file that is no model file, or a damaged or inconsistent one.
+
+    Raised by :func:`~t2fmp_sklearn.export.load_evaluator` (the message names the
+    file and the field) and by :func:`~t2fmp_sklearn.export.load_estimator` (the
+    types a skops file may not hold). A :class:`ValueError`, so that code catching
+    those keeps working.
+    """
+
+
 #: The ``format`` of the header of every model file.
 FORMAT_NAME = "t2fmp-sklearn-model"
 

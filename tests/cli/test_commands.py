@@ -15,9 +15,9 @@ import t2fmp_sklearn
 from t2fmp_sklearn import Type2FuzzyRegressor
 from t2fmp_sklearn._cli import build_parser, main
 from t2fmp_sklearn._commands import held_out_scores, read_demonstrations, split_unit
-from t2fmp_sklearn._model_file import allowed_types, load_model
+from t2fmp_sklearn._model_file import load_model
 from t2fmp_sklearn.datasets import make_letter_demos, make_point_cloud
-from t2fmp_sklearn.export import export_model, load_evaluator
+from t2fmp_sklearn.export import export_model, load_evaluator, trusted_types
 from t2fmp_sklearn.metrics import trajectory_error
 
 pytest.importorskip("skops")
@@ -519,19 +519,24 @@ def test_model_files_with_untrusted_types_are_refused(tmp_path, content, refused
         load_model(path)
 
 
-def test_a_package_class_off_the_list_is_refused(tmp_path, files):
+def test_a_package_name_off_the_list_is_refused(tmp_path, files):
     import skops.io as sio
 
-    from t2fmp_sklearn.baselines import GMRRegressor
+    from t2fmp_sklearn.fuzzy import SolverWarning, predict_model
 
-    gmr = GMRRegressor(3, random_state=0).fit(files["X"], files["y"])
-    path = tmp_path / "gmr.skops"
-    sio.dump({"format": "t2fmp-cli-model", "estimator": gmr}, path)
-    with pytest.raises(ValueError, match="GMRRegressor"):
-        load_model(path)
+    # A package class that no fitted estimator holds, and a package function.
+    for value, name in (
+        (SolverWarning("w"), "SolverWarning"),
+        (predict_model, "predict_model"),
+    ):
+        path = tmp_path / f"{name}.skops"
+        sio.dump({"format": "t2fmp-cli-model", "x": value}, path)
+        with pytest.raises(ValueError, match=name):
+            load_model(path)
     # The list names classes, not a prefix of the package.
-    assert all(name.count(".") >= 2 for name in allowed_types())
-    assert not any(name.endswith(".") for name in allowed_types())
+    package = [n for n in trusted_types() if n.startswith("t2fmp_sklearn")]
+    assert all(name.count(".") >= 2 for name in package)
+    assert not any(name.endswith(".") for name in trusted_types())
 
 
 def test_columns_units_and_defaults_of_a_table(tmp_path):
