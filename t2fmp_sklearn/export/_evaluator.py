@@ -17,13 +17,10 @@ import numpy as np
 from ..baselines import ConditionalGaussians, gmr_derivatives
 from ..primitives import Superposition
 from ..utils import check_order
-from ._format import (
-    GMR_FIELDS,
-    SUPERPOSITION_FIELDS,
-    checked_fields,
-    read_model_file,
-    rules_from_arrays,
-)
+from ._archive import file_name
+from ._chart import PoseChart
+from ._errors import ModelFileError
+from ._format import GMR_FIELDS, read_model_file, rules_from_arrays
 
 
 class Evaluator:
@@ -40,18 +37,24 @@ class Evaluator:
     n_features_in_ : int
         Number of inputs.
     n_outputs_ : int
-        Number of outputs.
+        Number of columns of :meth:`predict`: the outputs, or for a pose
+        primitive the pose's (one more than the rules' outputs of
+        :meth:`predict_derivatives`).
+    chart : PoseChart or None
+        For a pose primitive, the map from the rules' rotation vectors to the
+        quaternions of :meth:`predict`.
     """
 
-    def __init__(self, header):
+    def __init__(self, header, chart=None):
         self.header = header
+        self.chart = chart
         self.n_features_in_ = int(header["n_features_in"])
-        self.n_outputs_ = int(header["n_outputs"])
+        self.n_outputs_ = int(header["n_outputs"]) + (chart is not None)
         self._single_output = bool(header["single_output"])
 
     def __repr__(self):
         return (
-            f"{type(self).__name__}(estimator={self.header['estimator']!r}, "
+            f"{type(self).__name__}(estimator={self.header.get('estimator')!r}, "
             f"n_features_in={self.n_features_in_}, n_outputs={self.n_outputs_})"
         )
 
@@ -76,9 +79,12 @@ class Evaluator:
         Returns
         -------
         y : ndarray of shape (n_samples,) or (n_samples, n_outputs)
-            1-D when the estimator was fitted on a 1-D ``y``.
+            1-D when the estimator was fitted on a 1-D ``y``; poses (positions
+            and unit quaternions) for a pose primitive.
         """
         y = self._evaluate(self._inputs(X), 0)[0]
+        if self.chart is not None:
+            return self.chart.poses(y)
         return y[:, 0] if self._single_output else y
 
     def predict_derivatives(self, X, order=2):
@@ -95,7 +101,8 @@ class Evaluator:
         -------
         derivatives : list of ndarray
             ``order + 1`` arrays, those of the estimator's ``predict_derivatives``
-            (always with an output axis).
+            (always with an output axis; for a pose primitive, of the rules'
+            outputs: positions and rotation vectors).
         """
         return self._evaluate(self._inputs(X), check_order(order))
 
@@ -135,8 +142,8 @@ class RulesEvaluator(Evaluator):
         The fitted rules, Eqs. (15)-(19).
     """
 
-    def __init__(self, header, rules):
-        super().__init__(header)
+    def __init__(self, header, rules, chart=None):
+        super().__init__(header, chart)
         self.rules = rules
         rules.pack()  # every path packed at load, none in the control loop
 
@@ -159,8 +166,8 @@ class SuperpositionEvaluator(Evaluator):
         priorities' parameters: the model the estimator reproduces.
     """
 
-    def __init__(self, header, model):
-        super().__init__(header)
+    def __init__(self, header, model, chart=None):
+        super().__init__(header, chart)
         self.model = model
         model.candidates.pack()
 
@@ -181,24 +188,59 @@ class GMREvaluator(Evaluator):
         return gmr_derivatives(X, self._conditional, order)
 
 
-def _input_units(header, arrays):
-    if not header.get("input_units"):
+def _input_units(arrays):
+    if "input_units/mean" not in arrays:
         return None
-    sizes = {"I": header["n_features_in"]}
-    fields = {"mean": ("I",), "scale": ("I",)}
-    units = checked_fields(arrays, fields, "input_units/", sizes)
-    return units["mean"], units["scale"]
+    return arrays["input_units/mean"], arrays["input_units/scale"]
+
+
+def _chart(header, arrays):
+    chart = header.get("chart")
+    if chart is None:
+        return None
+    return PoseChart(
+        arrays["chart/reference"],
+        chart["quaternion_columns"],
+        chart["scalar_first"],
+        header["n_outputs"],
+    )
+
+
+def _evaluator(header, arrays):
+    """The evaluator of a read (and checked) model file."""
+    kind = header["kind"]
+    if kind == "gmr":
+        conditional = {field: arrays[f"gmr/{field}"] for field in GMR_FIELDS}
+        return GMREvaluator(header, conditional)
+    rules = rules_from_arrays(header, arrays, _input_units(arrays))
+    if kind == "rules":
+        return RulesEvaluator(header, rules, _chart(header, arrays))
+    model = Superposition(
+        rules,
+        header["n_candidates"],
+        arrays["keypoint_inputs"],
+        arrays["keypoint_outputs"],
+        float(header["input_scale"]),
+        float(header["fuzzifier"]),
+    )
+    return SuperpositionEvaluator(header, model, _chart(header, arrays))
 
 
 def load_evaluator(path):
     """The evaluator of a model file written by :func:`export_model`.
 
-    Reads the file with ``allow_pickle=False`` (no code of the file runs) and
-    imports NumPy alone.
+    Reads the file with NumPy alone and never unpickles. Every field is checked
+    before the evaluator is built: the header (types, ranges, sizes consistent
+    with one another), then each array it declares, read within its declared
+    size (a larger member is refused before it is decompressed), of its declared
+    shape and dtype (float64, or bool for ``pinned``; nothing is cast) and of
+    valid values (finite, fuzzifiers > 1, membership spreads in [0, 1], variances
+    non-negative, input norms positive semi-definite). A file holding arrays its
+    header does not declare is refused.
 
     Parameters
     ----------
-    path : str or path-like or file object
+    path : str or path-like or binary file object
         A ``.npz`` model file.
 
     Returns
@@ -208,9 +250,12 @@ def load_evaluator(path):
 
     Raises
     ------
-    ValueError
-        If the file is not a model file, is of a newer format version, or its
-        arrays do not have the documented shapes.
+    ModelFileError
+        A :class:`ValueError`, if the file is not a model file, is of a newer
+        format version, or any of its fields is damaged or inconsistent; the
+        message names the file and the field.
+    FileNotFoundError
+        If there is no such file.
 
     Examples
     --------
@@ -228,26 +273,13 @@ def load_evaluator(path):
     True
     """
     header, arrays = read_model_file(path)
-    kind = header["kind"]
-    if kind == "gmr":
-        sizes = {
-            "C": int(header["n_components"]),
-            "I": int(header["n_features_in"]),
-            "O": int(header["n_outputs"]),
-        }
-        return GMREvaluator(header, checked_fields(arrays, GMR_FIELDS, "gmr/", sizes))
-    rules = rules_from_arrays(header, arrays, _input_units(header, arrays))
-    if kind == "rules":
-        return RulesEvaluator(header, rules)
-    sizes = {"K": int(header["n_keypoints"]), "I": rules.n_inputs}
-    sizes["O"] = int(header["n_outputs"])
-    keypoints = checked_fields(arrays, SUPERPOSITION_FIELDS, "", sizes)
-    model = Superposition(
-        rules,
-        int(header["n_candidates"]),
-        keypoints["keypoint_inputs"],
-        keypoints["keypoint_outputs"],
-        float(header["input_scale"]),
-        float(header["fuzzifier"]),
-    )
-    return SuperpositionEvaluator(header, model)
+    try:
+        with np.errstate(all="ignore"):
+            return _evaluator(header, arrays)
+    except (ValueError, TypeError, KeyError, IndexError, ArithmeticError) as error:
+        if isinstance(error, ModelFileError):
+            raise
+        raise ModelFileError(
+            f"{file_name(path)}: the model cannot be built from its fields "
+            f"({type(error).__name__}: {error})."
+        ) from error

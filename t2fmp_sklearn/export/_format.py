@@ -1,32 +1,28 @@
 """The model file of :func:`~t2fmp_sklearn.export.export_model`: a versioned NPZ.
 
 A model file is a NumPy ``.npz`` archive of plain numeric arrays and one JSON
-header (a 0-d string array), read with ``allow_pickle=False``: loading it runs no
-code of the file. The layout, field by field, is documented in
-``docs/user_guide/deployment.rst``; :data:`MODEL_FIELDS`, :data:`GMR_FIELDS` and
-:data:`SUPERPOSITION_FIELDS` state the shape of every array (symbols ``L`` the
-rules of a model, ``I`` the inputs, ``O`` the outputs, ``K`` the keypoints, ``C``
-the mixture components), and a file whose arrays do not match them is refused.
+header (a 0-d string array); loading it runs no code of the file. The layout,
+field by field, is documented in ``docs/user_guide/deployment.rst``;
+:data:`MODEL_FIELDS`, :data:`GMR_FIELDS` and :data:`SUPERPOSITION_FIELDS` state the
+shape of every array (symbols ``L`` the rules of a model, ``I`` the inputs, ``O``
+the outputs, ``K`` the keypoints, ``C`` the mixture components).
+:func:`read_model_file` validates the header
+(:mod:`~t2fmp_sklearn.export._header`), reads exactly the arrays it declares
+within their declared sizes (:mod:`~t2fmp_sklearn.export._archive`) and checks
+their values; any damage raises a :class:`~t2fmp_sklearn.export.ModelFileError`.
 
 NumPy alone: this module is imported by the evaluator of a control loop.
 """
 
 import json
+import os
 
 import numpy as np
 
 from ..fuzzy import RuleSet, Type2FuzzyModel
-
-
-class ModelFileError(ValueError):
-    """A file that is no model file, or a damaged or inconsistent one.
-
-    Raised by :func:`~t2fmp_sklearn.export.load_evaluator` (the message names the
-    file and the field) and by :func:`~t2fmp_sklearn.export.load_estimator` (the
-    types a skops file may not hold). A :class:`ValueError`, so that code catching
-    those keeps working.
-    """
-
+from ._archive import Archive, file_name, read_header, unexpected_members
+from ._errors import ModelFileError
+from ._header import check_values, declared_arrays
 
 #: The ``format`` of the header of every model file.
 FORMAT_NAME = "t2fmp-sklearn-model"
@@ -34,7 +30,9 @@ FORMAT_NAME = "t2fmp-sklearn-model"
 #: The layout version written; files of this version or older are read. Version 2
 #: added the calibrated band of the rule models (``band_coef``,
 #: ``band_conditioning``); version 1 files reproduce with the band of Eq. (19).
-FORMAT_VERSION = 2
+#: Version 3 added the chart of a pose primitive (``chart``, ``chart/reference``),
+#: which an older reader would ignore and so return rotation vectors.
+FORMAT_VERSION = 3
 
 #: The kinds of model a file holds.
 KINDS = ("rules", "superposition", "gmr")
@@ -79,28 +77,6 @@ GMR_FIELDS = {
 }
 
 
-def _shape(spec, sizes):
-    """The shape ``spec`` (symbols) for the given sizes."""
-    return tuple(
-        sizes[symbol[:-2]] + 1 if symbol.endswith("+1") else sizes[symbol]
-        for symbol in spec
-    )
-
-
-def _checked(arrays, key, spec, sizes):
-    """``arrays[key]`` as float64 (bool for ``pinned``), its shape checked."""
-    if key not in arrays:
-        raise ValueError(f"The model file has no array {key!r}.")
-    array = arrays[key]
-    expected = _shape(spec, sizes)
-    if array.shape != expected:
-        raise ValueError(
-            f"Array {key!r} of the model file has shape {array.shape}; expected "
-            f"{expected}."
-        )
-    return array.astype(bool if key.endswith("pinned") else np.float64)
-
-
 def rules_to_arrays(rules):
     """The header entries and arrays of a :class:`~t2fmp_sklearn.fuzzy.RuleSet`.
 
@@ -131,14 +107,13 @@ def rules_to_arrays(rules):
 
 def rules_from_arrays(header, arrays, input_units=None):
     """The :class:`~t2fmp_sklearn.fuzzy.RuleSet` stored by :func:`rules_to_arrays`,
-    on the given input units."""
+    on the given input units (the arrays those of :func:`read_model_file`)."""
     models = []
     for r, entry in enumerate(header["models"]):
-        sizes = {"L": int(entry["n_rules"]), "I": int(header["n_features_in"])}
         fields = {
-            field: _checked(arrays, f"rules/{r}/{field}", spec, sizes)
-            for field, spec in MODEL_FIELDS.items()
-            if field not in OPTIONAL_FIELDS or entry.get(field, False)
+            field: arrays[f"rules/{r}/{field}"]
+            for field in MODEL_FIELDS
+            if f"rules/{r}/{field}" in arrays
         }
         models.append(
             Type2FuzzyModel(
@@ -148,14 +123,6 @@ def rules_from_arrays(header, arrays, input_units=None):
             )
         )
     return RuleSet(models, input_units)
-
-
-def checked_fields(arrays, fields, prefix, sizes):
-    """The arrays of ``fields`` (keys ``prefix + field``), shapes checked."""
-    return {
-        field: _checked(arrays, prefix + field, spec, sizes)
-        for field, spec in fields.items()
-    }
 
 
 def write_model_file(path, header, arrays):
@@ -178,41 +145,70 @@ def write_model_file(path, header, arrays):
 
 
 def read_model_file(path):
-    """The header and arrays of a model file, without unpickling anything.
+    """The header and arrays of a model file, every field checked.
+
+    Nothing is unpickled. The header is read first and validated (types, ranges,
+    the consistency of its sizes); every array it declares is then read within
+    its declared size (a member larger than that is refused before it is
+    decompressed) as float64 (bool for ``pinned``) of its declared shape, never
+    cast, and its values checked (finite, in range).
 
     Parameters
     ----------
-    path : str or path-like or file object
+    path : str or path-like or binary file object
 
     Returns
     -------
     header : dict
     arrays : dict of {str: ndarray}
+        Exactly the arrays the header declares.
 
     Raises
     ------
-    ValueError
-        If the file is not a model file, or of a newer format version.
+    ModelFileError
+        If the file is not a model file, is of a newer format version, or any of
+        its fields is damaged or inconsistent; the message names the file and the
+        field.
+    FileNotFoundError
+        If there is no such file.
     """
-    with np.load(path, allow_pickle=False) as archive:
-        arrays = {key: archive[key] for key in archive.files}
-    if "header" not in arrays or arrays["header"].dtype.kind != "U":
-        raise ValueError(f"{path!r} is not a t2fmp-sklearn model file (no header).")
-    header = json.loads(str(arrays.pop("header")))
+    name = file_name(path)
+    if hasattr(path, "read"):
+        return _read(path, name)
+    with open(os.fspath(path), "rb") as file:
+        return _read(file, name)
+
+
+def _read(file, name):
+    archive = Archive(file, name)
+    if "header.npy" not in archive.members:
+        raise ModelFileError(f"{name}: not a t2fmp-sklearn model file (no header).")
+    header = read_header(archive)
     if header.get("format") != FORMAT_NAME:
-        raise ValueError(
-            f"{path!r} is not a t2fmp-sklearn model file (format "
+        raise ModelFileError(
+            f"{name}: not a t2fmp-sklearn model file (format "
             f"{header.get('format')!r}, expected {FORMAT_NAME!r})."
         )
     version = header.get("version")
-    if not isinstance(version, int) or not 1 <= version <= FORMAT_VERSION:
-        raise ValueError(
-            f"Model file {path!r} has format version {version!r}; this version of "
+    if (
+        isinstance(version, bool)
+        or not isinstance(version, int)
+        or not 1 <= version <= FORMAT_VERSION
+    ):
+        raise ModelFileError(
+            f"Model file {name} has format version {version!r}; this version of "
             f"t2fmp-sklearn reads versions 1 to {FORMAT_VERSION}."
         )
     if header.get("kind") not in KINDS:
-        raise ValueError(
-            f"Model file {path!r} holds a {header.get('kind')!r} model; expected one "
-            f"of {list(KINDS)}."
+        raise archive.error(
+            "kind", f"a {header.get('kind')!r} model; expected one of {list(KINDS)}."
         )
+    declared = declared_arrays(
+        archive, header, MODEL_FIELDS, OPTIONAL_FIELDS, GMR_FIELDS, SUPERPOSITION_FIELDS
+    )
+    unexpected_members(archive, declared)
+    arrays = {
+        key: archive.read(key, shape, dtype) for key, (shape, dtype) in declared.items()
+    }
+    check_values(archive, header, arrays)
     return header, arrays

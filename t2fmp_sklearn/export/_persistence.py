@@ -13,7 +13,7 @@ import json
 import os
 import zipfile
 
-from ._format import ModelFileError
+from ._errors import ModelFileError
 
 #: Classes of other libraries that the package's fitted estimators hold and skops
 #: does not trust by itself, named as skops reports them: HSMM's hidden Markov

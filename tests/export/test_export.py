@@ -165,7 +165,7 @@ def test_foreign_newer_or_damaged_files_are_refused(fitted):
         load_evaluator(_rewritten(estimator, foreign))
     with pytest.raises(ValueError, match="has shape"):
         load_evaluator(_rewritten(estimator, truncated))
-    with pytest.raises(ValueError, match="no array 'rules/1/upper_coef'"):
+    with pytest.raises(ValueError, match="field 'rules/1/upper_coef': missing"):
         load_evaluator(_rewritten(estimator, missing))
     pickled = io.BytesIO()
     np.save(pickled, np.array([{"a": 1}], dtype=object), allow_pickle=True)
