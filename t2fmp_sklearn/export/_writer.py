@@ -13,6 +13,7 @@ from sklearn.utils.validation import check_is_fitted
 from .. import __version__
 from ..fuzzy import RuleBasedRegressor, RuleSet
 from ._format import GMR_FIELDS, rules_to_arrays, write_model_file
+from ._header import CHART_KIND
 
 
 def _single_output(estimator):
@@ -20,9 +21,9 @@ def _single_output(estimator):
     return bool(estimator.output_ndim_ == 1)
 
 
-def _rules_content(estimator):
-    """Header entries and arrays of an estimator whose model is a rule set."""
-    rules = estimator.rules_
+def _rules_content(rules, output_ndim):
+    """Header entries and arrays of a rule set (of an estimator fitted on a
+    ``y`` of ``output_ndim`` dimensions)."""
     models, arrays = rules_to_arrays(rules)
     units = rules.input_units
     if units is not None:
@@ -31,7 +32,7 @@ def _rules_content(estimator):
         "kind": "rules",
         "n_features_in": int(rules.n_inputs),
         "n_outputs": int(rules.n_outputs),
-        "single_output": _single_output(estimator),
+        "single_output": output_ndim == 1,
         "input_units": units is not None,
         "models": models,
     }
@@ -83,34 +84,79 @@ def _gmr_content(gmr):
     return header, arrays
 
 
+def _chart_content(estimator, transformer, n_outputs):
+    """The header entry and arrays of a pose primitive's chart."""
+    from ..orientation import QuaternionTangentSpace
+
+    if not isinstance(transformer, QuaternionTangentSpace):
+        raise TypeError(
+            f"This {type(estimator).__name__} maps its rules' outputs through a "
+            f"{type(transformer).__name__}, which a model file does not hold (only "
+            "QuaternionTangentSpace): evaluate the estimator itself."
+        )
+    if transformer.n_features_in_ != n_outputs + 1:
+        raise TypeError(
+            f"The QuaternionTangentSpace of this {type(estimator).__name__} maps "
+            f"{transformer.n_features_out_} outputs, its rules have {n_outputs}."
+        )
+    chart = {
+        "kind": CHART_KIND,
+        "quaternion_columns": [int(c) for c in transformer.quaternion_columns],
+        "scalar_first": bool(transformer.scalar_first),
+    }
+    # The quaternion of the reference as the transformer composes with it.
+    return chart, {"chart/reference": transformer.reference_.as_quat()}
+
+
+def _pose_parts(estimator):
+    """A pose primitive's rule set and transformer, or (None, None)."""
+    from sklearn.compose import TransformedTargetRegressor
+
+    from ..orientation import pose_primitive_parts
+
+    if not isinstance(estimator, TransformedTargetRegressor):
+        return None, None
+    check_is_fitted(estimator)
+    return pose_primitive_parts(estimator)
+
+
 def _content(estimator):
     """The header and arrays of a supported fitted estimator.
 
     A rule-based estimator (:class:`~t2fmp_sklearn.fuzzy.RuleBasedRegressor`) is
-    written by its model, ``rules_``: a rule set, or a superposition of rule sets.
+    written by its model, ``rules_``: a rule set, or a superposition of rule sets;
+    a pose primitive also by its chart, ``transformer_``.
     """
     from ..baselines import GMRRegressor
     from ..primitives import Superposition
 
-    if isinstance(estimator, RuleBasedRegressor):
+    rules, transformer = _pose_parts(estimator)
+    if rules is not None:
+        header, arrays = _rules_content(rules, output_ndim=2)
+    elif isinstance(estimator, RuleBasedRegressor):
         check_is_fitted(estimator, "rules_")
-        if estimator.transformer_ is not None:
-            raise TypeError(
-                f"This {type(estimator).__name__} reproduces a pose primitive's "
-                "rules through its transformer (rotation vectors to quaternions), "
-                "which a model file does not hold: export the position primitive, "
-                "or evaluate the estimator itself."
-            )
+        transformer = estimator.transformer_
         if isinstance(estimator.rules_, Superposition):
-            return _superposition_content(estimator)
-        return _rules_content(estimator)
-    if isinstance(estimator, GMRRegressor):
+            header, arrays = _superposition_content(estimator)
+        else:
+            header, arrays = _rules_content(estimator.rules_, estimator.output_ndim_)
+    elif isinstance(estimator, GMRRegressor):
         check_is_fitted(estimator)
         return _gmr_content(estimator)
-    raise TypeError(
-        "estimator must be a fitted Type2FuzzyRegressor, TrajectoryModulator, FMPEC, "
-        f"TrajectorySuperposition or GMRRegressor; got {type(estimator).__name__}."
-    )
+    else:
+        raise TypeError(
+            "estimator must be a fitted Type2FuzzyRegressor, TrajectoryModulator, "
+            "FMPEC, TrajectorySuperposition, GMRRegressor, or a pose primitive (a "
+            "TransformedTargetRegressor of a T2FMP and a QuaternionTangentSpace); "
+            f"got {type(estimator).__name__}."
+        )
+    if transformer is not None:
+        header["chart"], chart_arrays = _chart_content(
+            estimator, transformer, header["n_outputs"]
+        )
+        header["single_output"] = False
+        arrays.update(chart_arrays)
+    return header, arrays
 
 
 def export_model(estimator, path, *, metadata=None):
@@ -127,8 +173,12 @@ def export_model(estimator, path, *, metadata=None):
         A fitted :class:`~t2fmp_sklearn.Type2FuzzyRegressor`,
         :class:`~t2fmp_sklearn.TrajectoryModulator` (modulated or not),
         :class:`~t2fmp_sklearn.FMPEC`, :class:`~t2fmp_sklearn.TrajectorySuperposition`
-        (of candidates with fitted ``rules_``) or
-        :class:`~t2fmp_sklearn.baselines.GMRRegressor`.
+        (of candidates with fitted ``rules_``),
+        :class:`~t2fmp_sklearn.baselines.GMRRegressor`, or a pose primitive (a
+        ``TransformedTargetRegressor`` of a T2FMP and a
+        :class:`~t2fmp_sklearn.orientation.QuaternionTangentSpace`) and any of the
+        wrappers above around one: the file then holds the chart, and its
+        evaluator's ``predict`` returns the quaternions as ``predict`` does.
     path : str or path-like or file object
         Where to write; ``numpy.savez`` adds ``.npz`` to a name without it.
     metadata : dict or None, default=None
