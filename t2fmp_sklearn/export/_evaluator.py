@@ -185,7 +185,9 @@ class GMREvaluator(Evaluator):
         self._conditional = ConditionalGaussians(**conditional)
 
     def _evaluate(self, X, order):
-        return gmr_derivatives(X, self._conditional, order)
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            derivatives = gmr_derivatives(X, self._conditional, order)
+        return _finite(derivatives, X)
 
 
 def _input_units(arrays):

@@ -236,6 +236,11 @@ _RANGES = {
 
 def check_values(archive, header, arrays):
     """Refuse arrays whose values no fitted model has (see the module)."""
+    with np.errstate(all="ignore"):  # huge finite values may overflow the checks
+        _check_values(archive, header, arrays)
+
+
+def _check_values(archive, header, arrays):
     for key, array in arrays.items():
         if array.dtype == bool:
             continue
