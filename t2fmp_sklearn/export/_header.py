@@ -23,21 +23,23 @@ from ..fuzzy import INTERVALS
 CHART_KIND = "quaternion-tangent"
 
 
-def _integer(archive, header, key, minimum):
+def _integer(archive, header, key, minimum, prefix=""):
+    """An integer (not a boolean) of the header, at least ``minimum``; ``prefix``
+    names the entry in errors."""
     value = header.get(key)
     if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-        raise archive.error(key, f"{value!r} is not an integer >= {minimum}.")
+        raise archive.error(prefix + key, f"{value!r} is not an integer >= {minimum}.")
     return value
 
 
-def _boolean(archive, header, key, default=None):
+def _boolean(archive, header, key, default=None, prefix=""):
     value = header.get(key, default)
     if not isinstance(value, bool):
-        raise archive.error(key, f"{value!r} is not a boolean.")
+        raise archive.error(prefix + key, f"{value!r} is not a boolean.")
     return value
 
 
-def _number(archive, header, key, above):
+def _number(archive, header, key, above, prefix=""):
     """A finite real of the header, greater than ``above``."""
     value = header.get(key)
     if (
@@ -46,7 +48,9 @@ def _number(archive, header, key, above):
         or not math.isfinite(value)
         or not value > above
     ):
-        raise archive.error(key, f"{value!r} is not a finite number > {above}.")
+        raise archive.error(
+            prefix + key, f"{value!r} is not a finite number > {above}."
+        )
     return float(value)
 
 
@@ -54,8 +58,8 @@ def _model_arrays(archive, entry, prefix, n_inputs, fields, optional):
     """The arrays of one rule model's header entry: ``{key: (shape, dtype)}``."""
     if not isinstance(entry, dict):
         raise archive.error(prefix, f"a JSON {type(entry).__name__}, not an object.")
-    n_rules = _integer(archive, entry, "n_rules", 1)
-    _number(archive, entry, "fuzzifier", 1.0)
+    n_rules = _integer(archive, entry, "n_rules", 1, prefix)
+    _number(archive, entry, "fuzzifier", 1.0, prefix)
     if entry.get("interval") not in INTERVALS:
         raise archive.error(
             f"{prefix}interval", f"{entry.get('interval')!r} is not one of {INTERVALS}."
@@ -63,7 +67,7 @@ def _model_arrays(archive, entry, prefix, n_inputs, fields, optional):
     sizes = {"L": n_rules, "I": n_inputs}
     arrays = {}
     for field, spec in fields.items():
-        if field in optional and not _boolean(archive, entry, field, False):
+        if field in optional and not _boolean(archive, entry, field, False, prefix):
             continue
         dtype = "b" if field == "pinned" else "f"
         arrays[prefix + field] = (shape(spec, sizes), dtype)
@@ -83,7 +87,7 @@ def _chart_arrays(archive, header, n_outputs):
     chart = header["chart"]
     if not isinstance(chart, dict) or chart.get("kind") != CHART_KIND:
         raise archive.error("chart", f"not a chart of kind {CHART_KIND!r}.")
-    _boolean(archive, chart, "scalar_first")
+    _boolean(archive, chart, "scalar_first", prefix="chart/")
     columns = chart.get("quaternion_columns")
     width = n_outputs + 1
     if (
@@ -165,6 +169,8 @@ def declared_arrays(archive, header, fields, optional, gmr_fields, keypoint_fiel
             _model_arrays(archive, entry, f"rules/{r}/", n_inputs, fields, optional)
         )
     if header.get("chart") is not None:
+        if header["version"] < 3:
+            raise archive.error("chart", "in a file of version < 3, which has none.")
         arrays.update(_chart_arrays(archive, header, n_outputs))
     return arrays
 

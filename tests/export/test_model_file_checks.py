@@ -310,3 +310,61 @@ def _refused_path(path):
     with pytest.raises(ModelFileError) as caught:
         load_evaluator(path)
     return str(caught.value)
+
+
+def test_files_of_older_versions_are_read(fitted):
+    estimator, X = fitted["t2fmp"]
+    expected = estimator.predict(X)
+
+    def version_2(header, arrays):
+        header["version"] = 2
+
+    def version_1(header, arrays):  # no calibrated band
+        header["version"] = 1
+        for r, entry in enumerate(header["models"]):
+            for field in ("band_coef", "band_conditioning"):
+                entry.pop(field)
+                arrays.pop(f"rules/{r}/{field}", None)
+
+    for edit in (version_2, version_1):
+        evaluator = load_evaluator(io.BytesIO(_edited(estimator, edit)))
+        np.testing.assert_allclose(
+            evaluator.predict(X), expected, rtol=0, atol=1e-12 * np.ptp(expected)
+        )
+
+
+def test_a_lying_pose_chart_is_refused():
+    from sklearn.compose import TransformedTargetRegressor
+
+    from t2fmp_sklearn import Type2FuzzyRegressor
+    from t2fmp_sklearn.datasets import make_pose_demos
+    from t2fmp_sklearn.orientation import QuaternionTangentSpace
+
+    X, Y, groups = make_pose_demos(n_demos=3, random_state=0)
+    pose = TransformedTargetRegressor(
+        Type2FuzzyRegressor(4, random_state=0),
+        transformer=QuaternionTangentSpace([3, 4, 5, 6]),
+        check_inverse=False,
+    ).fit(X, Y, groups=groups)
+
+    def chart(field, value):
+        def edit(header, arrays):
+            header["chart"][field] = value
+
+        return edit
+
+    for edit, field in (
+        (chart("quaternion_columns", [3, 4, 5, 7]), "chart"),
+        (chart("quaternion_columns", [3, 3, 4, 5]), "chart"),
+        (chart("quaternion_columns", [3, 4, 5]), "chart"),
+        (chart("scalar_first", 1), "chart/scalar_first"),
+        (chart("kind", "euler"), "chart"),
+        (_set_header("version", 2), "chart"),
+        (_set_header("single_output", True), "single_output"),
+    ):
+        _refused(_edited(pose, edit), field)
+    _refused(
+        _edited(pose, _set_array("chart/reference", lambda a: 2.0 * a)),
+        "chart/reference",
+        "unit",
+    )
