@@ -230,6 +230,17 @@ def test_a_file_calling_a_package_function_is_refused_and_runs_nothing(
     np.testing.assert_array_equal(loaded.predict(X), fitted["t2fmp"][0].predict(X))
 
 
+def test_a_file_naming_a_module_to_import_is_refused_before_the_import(fitted):
+    import sys
+
+    # Importing t2fmp_sklearn.__main__ would run the command line.
+    data = _with_call(fitted["t2fmp"][0], "t2fmp_sklearn.__main__", "main", ())
+    assert "t2fmp_sklearn.__main__" not in sys.modules
+    with pytest.raises(ModelFileError, match=r"t2fmp_sklearn\.__main__\.main"):
+        load_estimator(io.BytesIO(data))
+    assert "t2fmp_sklearn.__main__" not in sys.modules
+
+
 def test_foreign_and_damaged_files_raise_model_file_errors(fitted):
     estimator, _ = fitted["t2fmp"]
     with pytest.raises(ModelFileError, match="builtins.print"):
