@@ -44,10 +44,9 @@ def poses():
         (name, TrajectoryModulator(primitive, via_inputs=at, via_outputs=to))
         for name, at, to in (("a", middle, target), ("b", late, raised))
     ]
-    try:
-        superposition = TrajectorySuperposition(candidates).fit(X, Y, groups=groups)
-    except ValueError as error:  # its keypoints checked in the rules' space
-        superposition = error
+    superposition = TrajectorySuperposition(candidates).fit(X, Y, groups=groups)
+    blend = TrajectorySuperposition(candidates, method="priority")
+    blend.fit(X, Y, groups=groups)
     query = np.linspace(X.min() - 0.1, X.max() + 0.1, 41)[:, None]
     return {
         "primitive": primitive,
@@ -55,6 +54,7 @@ def poses():
         "modulator": modulator,
         "modulated": modulated,
         "superposition": superposition,
+        "blend": blend,
         "query": query,
     }
 
@@ -67,12 +67,11 @@ def _evaluator(estimator):
 
 
 @pytest.mark.parametrize(
-    "name", ["primitive", "scalar_first", "modulator", "modulated", "superposition"]
+    "name",
+    ["primitive", "scalar_first", "modulator", "modulated", "superposition", "blend"],
 )
 def test_the_evaluator_of_a_pose_file_returns_quaternions_as_predict(poses, name):
     estimator, query = poses[name], poses["query"]
-    if isinstance(estimator, ValueError):
-        pytest.xfail(f"a superposition of pose candidates does not fit: {estimator}")
     evaluator, file = _evaluator(estimator)
     expected = estimator.predict(query)
     assert expected.shape == (len(query), 7)
