@@ -34,7 +34,11 @@ def fitted(letter):
     late = np.array([[1.0]])
     raised = modulator.modulate(late, t2fmp.predict(late) + 2.0)
     candidates = [("up", FrozenEstimator(raised)), ("down", FrozenEstimator(modulated))]
-    superposition = TrajectorySuperposition(candidates).fit(X, y, groups=groups)
+    # Eq. (24)'s blend (a superposition file) and the joint re-estimation (a
+    # rule-set file).
+    superposition = TrajectorySuperposition(candidates, method="priority")
+    superposition.fit(X, y, groups=groups)
+    joint = TrajectorySuperposition(candidates).fit(X, y, groups=groups)
     # Two inputs (a time and a phase), three noisy demonstrations of one output
     # given as a 1-D y.
     rng = np.random.default_rng(0)
@@ -55,6 +59,7 @@ def fitted(letter):
         "modulator": (modulator, beyond),
         "modulated": (modulated, beyond),
         "superposition": (superposition, beyond),
+        "joint_superposition": (joint, beyond),
         "two_inputs": (two_inputs, grid),
         "gmr": (GMRRegressor(5, random_state=0).fit(X, y), beyond),
         "gmr_two_inputs": (GMRRegressor(3, random_state=0).fit(X2, y2), grid),

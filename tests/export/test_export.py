@@ -18,6 +18,7 @@ KINDS = [
     "modulator",
     "modulated",
     "superposition",
+    "joint_superposition",
     "two_inputs",
     "gmr",
     "gmr_two_inputs",

@@ -90,6 +90,7 @@ ESTIMATORS = [
     "modulator",
     "modulated",
     "superposition",
+    "joint_superposition",
     "two_inputs",
     "gmr",
     "fmpec",
