@@ -240,19 +240,15 @@ def superposition_section(context):
             loc="upper left", bbox_to_anchor=(1.04, 1.0), fontsize="small"
         )
         velocity_axes = panels[3].subplots(2, 1, sharex=True)
-        for u, (name, candidate) in enumerate(candidates):
-            VelocityProfileDisplay.from_estimator(
-                candidate,
-                profile,
-                name=name,
-                ax=velocity_axes,
-                line_kwargs={"ls": ":", "color": f"C{u}"},
-                **_UNITS,
-            )
-        for estimator, name, style in (
+        profiles = [
+            (candidate, name, {"ls": ":", "color": f"C{u}"})
+            for u, (name, candidate) in enumerate(candidates)
+        ]
+        profiles += [
             (superposition, "superposed", {"color": "k"}),
             (blended, "Eq. (24) blend", {"color": "0.5", "ls": "--"}),
-        ):
+        ]
+        for estimator, name, style in profiles:
             VelocityProfileDisplay.from_estimator(
                 estimator,
                 profile,

@@ -9,6 +9,8 @@ NumPy alone, so that the evaluator of a pose file returns what ``predict`` does.
 
 import numpy as np
 
+from .._rotvec import rotvec_axis_length
+
 
 def _quaternion_product(p, q):
     """Hamilton products ``p ⊗ q`` of quaternions ``(x, y, z, w)``, row by row."""
@@ -26,13 +28,7 @@ def _exp_half(rotvecs):
     that overflows counts 0) and reduced modulo 4π, over which ``exp(v/2)`` is
     periodic, as the transformer does.
     """
-    scale = np.max(np.abs(rotvecs), axis=1, keepdims=True)
-    direction = rotvecs / np.where(scale == 0.0, 1.0, scale)
-    unit_norm = np.linalg.norm(direction, axis=1, keepdims=True)
-    with np.errstate(over="ignore"):
-        length = scale * unit_norm
-    length = np.fmod(np.where(np.isfinite(length), length, 0.0), 4.0 * np.pi)
-    axis = direction / np.where(unit_norm == 0.0, 1.0, unit_norm)
+    axis, length = rotvec_axis_length(rotvecs)
     return np.concatenate([np.sin(0.5 * length) * axis, np.cos(0.5 * length)], axis=1)
 
 

@@ -28,6 +28,7 @@ from scipy.spatial.transform import Rotation
 from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.utils.validation import check_array, check_is_fitted, validate_data
 
+from .._rotvec import rotvec_axis_length
 from ..utils import Interval, _fit_context
 
 #: Names of the three tangent coordinates in ``get_feature_names_out``.
@@ -56,13 +57,8 @@ def _periodic_rotvec(rotvecs):
     ``from_rotvec``'s trigonometry is accurate (its length computed with scaling,
     so that huge finite vectors do not overflow; an overflowing length counts 0).
     """
-    scale = np.max(np.abs(rotvecs), axis=1, keepdims=True)
-    direction = rotvecs / np.where(scale == 0.0, 1.0, scale)
-    unit_norm = np.linalg.norm(direction, axis=1, keepdims=True)
-    with np.errstate(over="ignore"):
-        length = scale * unit_norm
-    length = np.fmod(np.where(np.isfinite(length), length, 0.0), 4.0 * np.pi)
-    return direction / np.where(unit_norm == 0.0, 1.0, unit_norm) * length
+    axis, length = rotvec_axis_length(rotvecs)
+    return axis * length
 
 
 class QuaternionTangentSpace(TransformerMixin, BaseEstimator):
