@@ -215,6 +215,14 @@ def front_summary(rows, jerk="change RMS jerk"):
         entry["T2FMP's lowest Em"] = reach
         if "KMP" in fronts:
             entry["KMP's lowest Em"] = fronts["KMP"][:, 0].min()
+        # The default among the modulation settings of its own primitive (the
+        # knobs of TrajectoryModulator), and among every setting (other rule
+        # counts included).
+        own = t2fmp.setting.isin(list(T2FMP_SWEEP)).to_numpy()
+        own_front = front_mask(points["T2FMP"][own])
+        entry["default on its primitive's front"] = bool(
+            own_front[int(np.flatnonzero(t2fmp.setting[own] == T2FMP_DEFAULT)[0])]
+        )
         entry["default on T2FMP front"] = bool(on_front[default])
         entry["T2FMP settings on its front"] = f"{on_front.sum()} of {on_front.size}"
         if not on_front[default]:
@@ -249,7 +257,6 @@ def plot_fronts(rows, path, jerk="change RMS jerk"):
             front = exact[front_mask(exact)]
             front = front[np.argsort(front[:, 0])]
             ax.plot(*front.T, "-", color=styles[method], label=method)
-            ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
             if method == "T2FMP":
                 default = part[part.setting == T2FMP_DEFAULT][["Em", jerk]]
                 ax.plot(*default.to_numpy().T, "*", ms=11, color="k")
@@ -260,6 +267,7 @@ def plot_fronts(rows, path, jerk="change RMS jerk"):
             ylabel=jerk,
             title=f"{letter} ({source.split()[0]})",
         )
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     for ax in axes.ravel()[len(cases) :]:
         ax.set_visible(False)
     axes[0, 0].legend(fontsize="small")

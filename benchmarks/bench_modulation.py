@@ -32,8 +32,12 @@ median time of ``modulate`` + ``predict`` on the 200 time stamps.
 
 Also: the solutions of Eq. (22) and the ``smoothing``/``via_width`` choices
 (means over the letters), the speed targets as ratios to one ``predict`` in the
-same run (Table IX), and the superposition of three candidates (Experiment IV),
-with the distance of Eq. (23) as printed against the joint input-output one.
+same run (Table IX), the superposition of three candidates (Experiment IV) by the
+joint re-estimation (the default) and by Eq. (24)'s blend, with the distance of
+Eq. (23) as printed against the joint input-output one, and the divergence-smoothness
+front of the T2FMP, KMP and ProMP (``benchmarks/_pareto.py``: the sweeps, the fronts
+and their figures ``modulation_pareto_*.png``, every setting in
+``modulation_sweeps.csv``).
 """
 
 from functools import partial
@@ -651,7 +655,8 @@ def main(args):
             heading=f"The modulation Pareto front: Em against the {kind}'s RMS jerk",
             notes="Every method through the same via-points, sweeping its knob: the "
             "T2FMP's `smoothing` (via_coef='smooth') and `via_width` "
-            "(via_coef='global'); KMP's γ (refitted, multiples of its data-scaled "
+            "(via_coef='global'), and its number of rules (4 to 40, refitted); "
+            "KMP's γ (refitted, multiples of its data-scaled "
             "default); ProMP's via-point variance (multiples of the squared "
             "extent; above 0 it no longer passes through the via-points). "
             f"Jerk: {_JERK_NOTES[kind]} Fronts of the settings that pass "
@@ -662,7 +667,10 @@ def main(args):
             "range`: the same share among the other's settings whose Em the "
             "T2FMP reaches. Figure: "
             f"`modulation_pareto_{kind}.png` beside this file (star: the T2FMP's "
-            "default).",
+            "default), every setting in `modulation_sweeps.csv`. `default on its "
+            "primitive's front`: among the modulation settings of the default "
+            "primitive (smoothing, via_width); `default on T2FMP front`: among "
+            "every setting, other rule counts included.",
             float_format="{:.3g}",
         )
     writer.add_table(
@@ -673,6 +681,8 @@ def main(args):
         float_format="{:.4g}",
     )
     writer.write()
+    # Every setting of every letter, for the figures and for other fronts.
+    sweeps.to_csv(Path(args.output_dir) / "modulation_sweeps.csv", index=False)
     for kind, jerk in JERKS.items():
         path = Path(args.output_dir) / f"modulation_pareto_{kind}.png"
         plot_fronts(sweeps, path, jerk)
