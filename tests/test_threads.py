@@ -143,3 +143,15 @@ def test_threaded_environment_fits_leave_the_thread_count(two_blas_threads):
         threaded = list(pool.map(fit, range(4)))
     assert _blas_threads() == two_blas_threads
     assert threaded == sequential
+
+
+def test_an_already_single_threaded_blas_is_left_alone():
+    # The user's own limit (or OMP_NUM_THREADS=1) stands: the block neither
+    # changes it nor restores anything on its way out.
+    before = _blas_threads(limited_only=True)
+    with threadpool_limits(limits=1, user_api="blas"):
+        one = _blas_threads(limited_only=True)
+        with single_blas_thread():
+            assert _blas_threads(limited_only=True) == one
+        assert _blas_threads(limited_only=True) == one
+    assert _blas_threads(limited_only=True) == before

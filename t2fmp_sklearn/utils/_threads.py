@@ -31,6 +31,18 @@ def _controller():
     return ThreadpoolController()
 
 
+@lru_cache(maxsize=1)
+def _blas_controllers():
+    """The controllers of the BLAS libraries alone."""
+    return tuple(_controller().select(user_api="blas").lib_controllers)
+
+
+def _single_threaded():
+    """Whether every BLAS library already runs one thread (then nothing to limit:
+    ``OMP_NUM_THREADS=1``, or a one-core machine); about a microsecond."""
+    return all(lib.num_threads == 1 for lib in _blas_controllers())
+
+
 def _release_openblas_control():
     """Let any thread change OpenBLAS's process-wide pool (threadpoolctl >= 3.8)."""
     import threadpoolctl
@@ -57,7 +69,7 @@ class _SharedLimit:
 
     def enter(self):
         with self._lock:
-            if self.depth == 0:
+            if self.depth == 0 and not _single_threaded():
                 _release_openblas_control()
                 self._limiter = _controller().limit(limits=1, user_api="blas")
                 _release_openblas_control()
@@ -66,7 +78,7 @@ class _SharedLimit:
     def leave(self):
         with self._lock:
             self.depth -= 1
-            if self.depth == 0:
+            if self.depth == 0 and self._limiter is not None:
                 limiter, self._limiter = self._limiter, None
                 _release_openblas_control()
                 limiter.restore_original_limits()
