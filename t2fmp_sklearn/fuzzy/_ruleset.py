@@ -20,7 +20,7 @@ from ._band import band_variance
 from ._blend import weighted_outputs
 from ._model import Type2FuzzyModel
 from ._stack import ModelStack
-from ._units import inputs_to_standard
+from ._units import coefficients_to_standard, inputs_to_standard
 
 
 class RuleSet:
@@ -213,8 +213,18 @@ class RuleSet:
 
     def share_antecedents(self, other):
         """Pack this rule set on the antecedent arrays of ``other``'s stack (the
-        same rules, other coefficients): :meth:`with_coefficients`."""
-        self._stack = other.stack.with_coefficients(self.standard_models())
+        same rules, other coefficients): :meth:`with_coefficients`. Only the
+        coefficients are brought to the standardised inputs; the antecedents are
+        ``other``'s."""
+        models = self._models
+        other.stack.check_same_rules(models)
+        if self._units is not None:
+            mean, scale = self._units
+            models = tuple(
+                coefficients_to_standard(model, standard, mean, scale)
+                for model, standard in zip(models, other.stack.models, strict=True)
+            )
+        self._stack = other.stack.with_coefficients(models)
 
     @classmethod
     def concatenate(cls, rule_sets):

@@ -217,17 +217,50 @@ def inputs_to_standard(model, x_mean, x_scale):
     """
     n_inputs = x_mean.size
     gain = np.exp(-log_gain(x_scale))
-    inverse = np.zeros((n_inputs + 1, n_inputs + 1))  # b = T⁻¹ a
-    inverse[0, 0] = 1.0
-    inverse[0, 1:] = x_mean
-    inverse[1:, 1:] = np.diag(x_scale)
     centers = model.centers.copy()
     centers[:, :n_inputs] = (centers[:, :n_inputs] - x_mean) / x_scale
     return model._replace(
         centers=centers,
         input_norms=model.input_norms * (np.outer(x_scale, x_scale) * gain),
         softening=None if model.softening is None else model.softening * gain,
-        lower_coef=model.lower_coef @ inverse.T,
-        upper_coef=model.upper_coef @ inverse.T,
-        band_coef=band_to_units(model.band_coef, 1.0, 1.0 / x_scale),
+        **_standard_coefficients(model, x_mean, x_scale),
     )
+
+
+def coefficients_to_standard(model, standard, x_mean, x_scale):
+    """:func:`inputs_to_standard` of a model whose antecedents are those of a model
+    already on standardised inputs: only the coefficients are transformed.
+
+    Parameters
+    ----------
+    model : Type2FuzzyModel
+        In the data's units.
+    standard : Type2FuzzyModel
+        A model with the same antecedents, on the standardised inputs (whose
+        centres, input norms and softening are taken).
+    x_mean, x_scale : ndarray of shape (n_inputs,)
+
+    Returns
+    -------
+    model : Type2FuzzyModel
+    """
+    return model._replace(
+        centers=standard.centers,
+        input_norms=standard.input_norms,
+        softening=standard.softening,
+        **_standard_coefficients(model, x_mean, x_scale),
+    )
+
+
+def _standard_coefficients(model, x_mean, x_scale):
+    """The coefficients and band of ``model`` on ``z = (s - x_mean) / x_scale``."""
+    n_inputs = x_mean.size
+    inverse = np.zeros((n_inputs + 1, n_inputs + 1))  # b = T⁻¹ a
+    inverse[0, 0] = 1.0
+    inverse[0, 1:] = x_mean
+    inverse[1:, 1:] = np.diag(x_scale)
+    return {
+        "lower_coef": model.lower_coef @ inverse.T,
+        "upper_coef": model.upper_coef @ inverse.T,
+        "band_coef": band_to_units(model.band_coef, 1.0, 1.0 / x_scale),
+    }
