@@ -267,11 +267,14 @@ def _line_values(pack, s):
     return values.sum(axis=1).T
 
 
-def _line_terms(pack, s, order):
+def _line_terms(pack, s, order, normalised=False):
     """Ratios and their derivatives on ``(s - c)² + δ / a²`` (one input).
 
     Every pass but the first works in place: on long inputs the passes over
-    samples × rules, not the arithmetic, set the cost.
+    samples × rules, not the arithmetic, set the cost. The ratios are ``(1 /
+    D)^q`` (a factor per sample cancels from every quotient, as in
+    :func:`_line_values`) unless ``normalised``: then those of Eq. (5), relative
+    to the nearest rule.
 
     Returns
     -------
@@ -289,8 +292,13 @@ def _line_terms(pack, s, order):
     D += softening
     D = D.reshape(shape)
     terms = np.empty(shape[:2] + (order + 1,) + shape[2:])
-    ratios = membership_ratios(D, q, positive=True)
-    terms[:, :, 0] = ratios
+    ratios = terms[:, :, 0]
+    if normalised:
+        ratios[...] = membership_ratios(D, q, positive=True)
+    else:
+        np.divide(1.0, D, out=ratios)
+        if q != 1.0:
+            ratios[...] = fast_power(ratios, q)
     u = d.reshape(shape)
     u /= D  # ∂D/∂s / (2 D)
     first = terms[:, :, 1]
@@ -443,6 +451,10 @@ def _packed_block(pack, X, order, ratios=True):
     products = np.matmul(gains, terms.reshape(n_models, terms.shape[1], -1))
     if line is not None:
         sums = products.reshape(n_models, 2, 3, size, -1)
+        if not np.all(sums[:, :, 2, 0] >= _SAFE_TOTAL):  # near underflow
+            terms, _ = _line_terms(pack, X[:, 0], order, normalised=True)
+            products = np.matmul(gains, terms.reshape(n_models, terms.shape[1], -1))
+            sums = products.reshape(n_models, 2, 3, size, -1)
         derivatives = _line_quotients(sums, X[:, 0], order)
         if not ratios:
             return derivatives, None

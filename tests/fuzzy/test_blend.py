@@ -174,3 +174,23 @@ def test_unnormalised_line_path_falls_back_far_away(fuzzifier):
     finite = np.isfinite(staged[0]).all(axis=1)
     assert finite[1:4].all()
     np.testing.assert_allclose(packed[finite], staged[0][finite], rtol=1e-10)
+
+
+@pytest.mark.parametrize("fuzzifier", [2.0, 1.6])
+def test_unnormalised_line_derivatives_fall_back_far_away(fuzzifier):
+    # Near and moderately far, the derivatives of the unnormalised path are the
+    # staged path's; 1e110 rule widths away (where (1 / D)^q nears underflow and
+    # the ratios of Eq. (5) take over) the values still are, and every derivative
+    # is finite (their digits there are lost to cancellation on any path).
+    model, X = _fit(1, fuzzifier)
+    stack = model.rules_.stack
+    Z = np.array([[-3.0], [0.2], [1e3], [-1e110], [1e110]])
+    with np.errstate(over="ignore", invalid="ignore"):
+        staged, _ = _staged(stack, Z, 2)
+    packed = blend(stack, Z, 2)
+    assert all(np.all(np.isfinite(a)) for a in packed)
+    for a, b in zip(packed, staged, strict=True):
+        scale = np.abs(b[:3]).max()
+        np.testing.assert_allclose(a[:3], b[:3], rtol=1e-9, atol=1e-12 * scale)
+    finite = np.isfinite(staged[0]).all(axis=1)
+    np.testing.assert_allclose(packed[0][finite], staged[0][finite], rtol=1e-10)
