@@ -50,6 +50,14 @@ def _via_points(times, learned):
     return times[index], learned[index] + offset, extent
 
 
+def _velocity_profiles(axes, inputs, entries):
+    """Speed and acceleration of every ``(estimator, name, line style)`` on ``axes``."""
+    for estimator, name, style in entries:
+        VelocityProfileDisplay.from_estimator(
+            estimator, inputs, name=name, ax=axes, line_kwargs=style, **_UNITS
+        )
+
+
 def _met(inputs, targets, reached, label=""):
     """The columns of a table of points to pass through: where, what, how close."""
     return {
@@ -128,14 +136,7 @@ def modulation_section(context):
             )
             display.plot(path_ax, line_kwargs=style)
             display.plot(output_axes, kind="time", line_kwargs=style)
-            VelocityProfileDisplay.from_estimator(
-                estimator,
-                profile,
-                name=name,
-                ax=velocity_axes,
-                line_kwargs=style,
-                **_UNITS,
-            )
+            _velocity_profiles(velocity_axes, profile, [(estimator, name, style)])
         path_ax.set_title("Modulation through via-points (Fig. 8)")
         velocity_axes[0].set_title("Velocity profile")
         return fig
@@ -248,15 +249,7 @@ def superposition_section(context):
             (superposition, "superposed", {"color": "k"}),
             (blended, "Eq. (24) blend", {"color": "0.5", "ls": "--"}),
         ]
-        for estimator, name, style in profiles:
-            VelocityProfileDisplay.from_estimator(
-                estimator,
-                profile,
-                name=name,
-                ax=velocity_axes,
-                line_kwargs=style,
-                **_UNITS,
-            )
+        _velocity_profiles(velocity_axes, profile, profiles)
         velocity_axes[0].set_title("Velocity profile")
         return fig
 

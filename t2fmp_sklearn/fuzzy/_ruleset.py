@@ -366,16 +366,9 @@ class RuleSet:
     def weights_and_outputs(self, X):
         """Memberships, interval weights and outputs of Eq. (18) in one pass.
 
-        Parameters
-        ----------
-        X : ndarray of shape (n_samples, n_inputs)
-
-        Returns
-        -------
-        memberships : ndarray of shape (n_outputs, n_rules_max, n_samples)
-        weights : ndarray of shape (2, n_outputs, n_rules_max, n_samples)
-        y : ndarray of shape (n_samples, n_outputs)
-            :meth:`predict` (to rounding).
+        For ``X`` of shape (n_samples, n_inputs): the memberships of
+        :meth:`memberships`, the weights of :meth:`interval_weights` (order 0)
+        and ``y`` of shape (n_samples, n_outputs), :meth:`predict` to rounding.
         """
         Z = self.standardise(X)
         mu, w, _, _ = self.stack.interval_weights(Z, 0)
