@@ -511,6 +511,7 @@ class TrajectorySuperposition(RuleBasedRegressor, _BaseComposition):
         X, y = validate_data(
             self, X, y, multi_output=True, y_numeric=True, dtype=np.float64
         )
+        y = y.astype(np.float64, copy=False)  # boolean or integer outputs too
         names, estimators = self._validate_estimators()
         self.n_outputs_ = 1 if y.ndim == 1 else y.shape[1]
         fitted = []

@@ -602,3 +602,17 @@ def test_an_input_scale_whose_square_overflows_is_refused(learned, letter):
         _superposition(
             [("learned", FrozenEstimator(learned))], input_scale=1e300
         ).fit(X, y)
+
+
+def test_boolean_and_integer_outputs_are_taken_as_numbers(letter):
+    X, y, groups = letter
+    rounded = np.round(y).astype(int)
+    candidates = [
+        ("a", Type2FuzzyRegressor(4, random_state=0)),
+        ("b", Type2FuzzyRegressor(5, random_state=0)),
+    ]
+    for outputs in (rounded, rounded > 0):
+        superposition = TrajectorySuperposition(candidates).fit(X, outputs)
+        expected = TrajectorySuperposition(candidates).fit(X, outputs.astype(float))
+        t = np.linspace(0.0, 2.0, 21)[:, None]
+        np.testing.assert_allclose(superposition.predict(t), expected.predict(t))
