@@ -2,8 +2,9 @@
 
 Each method is modulated through the same via-points with a sweep of the knobs that
 trade divergence for smoothness: the T2FMP's ``smoothing`` (``via_coef="smooth"``)
-and ``via_width`` (``via_coef="global"``), and its number of rules (refitted, the
-counterpart of a kernel width); KMP's kernel parameter ``γ`` (refitted at each
+and ``via_width`` (``via_coef="global"``), its number of rules (refitted, the
+counterpart of a kernel width) and a smaller fuzzifier under crisp via rules; KMP's
+kernel parameter ``γ`` (refitted at each
 value, as a multiple of its data-scaled default); ProMP's via-point variance (a
 multiple of the squared extent). Each setting gives one point (Em,
 RMS jerk); a method's front is its set of points that no other point of the same
@@ -28,6 +29,7 @@ import numpy as np
 import pandas as pd
 from sklearn.base import clone
 
+from t2fmp_sklearn import GKClustering
 from t2fmp_sklearn.metrics import modulation_error, rms_jerk
 
 #: T2FMP settings: name -> modulator parameters (the default marked).
@@ -55,6 +57,11 @@ T2FMP_RULE_SMOOTHING = (0.0, 0.01, 0.03, 0.1, 0.3, 1.0, 3.0)
 #: The smaller sweep of ``--quick``.
 QUICK_RULES = (6, 20)
 QUICK_RULE_SMOOTHING = (0.0, 0.1, 1.0)
+
+#: Fuzzifiers below the default 2 (lighter tails of the memberships), refitted, with
+#: the crisp via rules of ``via_coef="global"`` at these widths.
+T2FMP_FUZZIFIERS = (1.5,)
+T2FMP_FUZZIFIER_WIDTHS = (0.25, 0.5, 1.0)
 
 #: Largest via-point error, relative to the extent, of a setting on a front.
 EXACT = 1e-4
@@ -162,6 +169,17 @@ def sweep_rows(fitted, X, y, groups, via, extent, quick=False):
             modulated = refit.set_params(smoothing=smoothing).modulate(*via)
             setting = f"{n_rules} rules, smoothing={smoothing:g}"
             add("T2FMP", setting, refit.estimator_, modulated, smoothing)
+    for fuzzifier in () if quick else T2FMP_FUZZIFIERS:
+        refit = clone(base).set_params(
+            estimator__clusterer=GKClustering(fuzzifier=fuzzifier, tol=1e-2)
+        )
+        refit.fit(X, y, groups=groups)
+        for width in T2FMP_FUZZIFIER_WIDTHS:
+            modulated = refit.set_params(via_coef="global", via_width=width).modulate(
+                *via
+            )
+            setting = f"m={fuzzifier:g}, global, via_width={width:g}"
+            add("T2FMP", setting, refit.estimator_, modulated, width)
     kmp = fitted["KMP"]
     for factor in KMP_GAMMA_FACTORS:
         refit = clone(kmp).set_params(gamma=factor * kmp.gamma_).fit(X, y)

@@ -655,7 +655,8 @@ def main(args):
             heading=f"The modulation Pareto front: Em against the {kind}'s RMS jerk",
             notes="Every method through the same via-points, sweeping its knob: the "
             "T2FMP's `smoothing` (via_coef='smooth') and `via_width` "
-            "(via_coef='global'), and its number of rules (4 to 40, refitted); "
+            "(via_coef='global'), its number of rules (4 to 40, refitted) and a "
+            "fuzzifier of 1.5 under crisp via rules (refitted); "
             "KMP's γ (refitted, multiples of its data-scaled "
             "default); ProMP's via-point variance (multiples of the squared "
             "extent; above 0 it no longer passes through the via-points). "
