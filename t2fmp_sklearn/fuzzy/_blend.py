@@ -268,7 +268,8 @@ def _line_values(pack, s):
 
 
 def _line_terms(pack, s, order, normalised=False):
-    """Ratios and their derivatives on ``(s - c)² + δ / a²`` (one input).
+    """Ratios and their derivatives on ``(s - c)² + δ / a²`` (one input), for
+    ``order`` 1 or 2 (the values alone: :func:`_line_values`).
 
     Every pass but the first works in place: on long inputs the passes over
     samples × rules, not the arithmetic, set the cost. The ratios are ``(1 /
@@ -285,8 +286,6 @@ def _line_terms(pack, s, order, normalised=False):
     centers, softening, gains, _ = pack.line()
     shape = (*pack.shape, s.size)
     q = pack.exponent
-    if order == 0:
-        return _line_ratios(pack, s)[:, :, None], gains
     d = np.subtract(s, centers)
     D = d * d
     D += softening
